@@ -1,0 +1,3 @@
+//! The `rayq` command: a thin shell over the library.
+
+fn main() {}

@@ -1,0 +1,216 @@
+//! The render-ready scene: what lowering produces and the renderers consume.
+//!
+//! Everything here is evaluated, resolved and valid by construction: numbers are f64, materials
+//! are referred to by index, there are no names and no source spans. The renderer decides its own
+//! precision (the queue renderer translates to camera-relative f32; the reference stays in f64).
+
+use glam::DVec3;
+
+/// A linear RGB triple. Components are non-negative; values above 1 are allowed (HDR).
+pub type Rgb = DVec3;
+
+/// A complete scene ready to render.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// How to render: resolution, sampling, depth, cutoff, toggles.
+    pub settings: RenderSettings,
+    /// The pinhole camera.
+    pub camera: Camera,
+    /// All materials; objects refer to them by index. Never empty when objects exist.
+    pub materials: Vec<Material>,
+    /// All spheres.
+    pub spheres: Vec<Sphere>,
+    /// All planes.
+    pub planes: Vec<Plane>,
+    /// All lights.
+    pub lights: Vec<Light>,
+}
+
+/// Render settings: the scene's `render { }` block with defaults filled in; CLI flags override it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Image width in pixels, at least 1.
+    pub width: u32,
+    /// Image height in pixels, at least 1.
+    pub height: u32,
+    /// Anti-aliasing samples per pixel, at least 1.
+    pub samples: u32,
+    /// Bounces after the eye ray (eye rays have depth 0).
+    pub max_depth: u32,
+    /// Rays whose largest weight component falls below this are not traced (0 turns it off).
+    pub cutoff: f64,
+    /// Secondary-ray origin offset.
+    pub epsilon: Epsilon,
+    /// Colour of rays that hit nothing.
+    pub background: Rgb,
+    /// Global ambient light, as OpenGL's `GL_LIGHT_MODEL_AMBIENT`.
+    pub ambient: Rgb,
+    /// Local lighting (light rays); off means each hit adds its diffuse colour.
+    pub lighting: bool,
+    /// Whether light rays can be blocked.
+    pub shadows: bool,
+    /// Whether reflection rays are traced.
+    pub reflections: bool,
+    /// Whether refraction rays are traced.
+    pub refractions: bool,
+}
+
+impl Default for RenderSettings {
+    /// The documented defaults of the `render { }` block (docs/language.md).
+    fn default() -> Self {
+        RenderSettings {
+            width: 800,
+            height: 600,
+            samples: 1,
+            max_depth: 5,
+            cutoff: 1.0 / 255.0,
+            epsilon: Epsilon::Auto,
+            background: DVec3::ZERO,
+            ambient: DVec3::splat(0.2),
+            lighting: true,
+            shadows: true,
+            reflections: true,
+            refractions: true,
+        }
+    }
+}
+
+/// How far secondary rays start from the surface they leave.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Epsilon {
+    /// A bound derived from the floating-point error of each hit point (scale invariant).
+    Auto,
+    /// A fixed distance along the surface normal, in scene units (finite, non-negative).
+    Fixed(f64),
+}
+
+/// A right-handed pinhole camera.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    /// Eye position.
+    pub eye: DVec3,
+    /// The point the camera looks at; never equal to `eye`.
+    pub look_at: DVec3,
+    /// Up hint; never parallel to the view direction.
+    pub up: DVec3,
+    /// Vertical field of view in degrees, in (0, 180).
+    pub fov: f64,
+}
+
+impl Default for Camera {
+    /// The camera used when a scene has none (documented in docs/language.md).
+    fn default() -> Self {
+        Camera {
+            eye: DVec3::new(0.0, 0.0, -10.0),
+            look_at: DVec3::ZERO,
+            up: DVec3::Y,
+            fov: 45.0,
+        }
+    }
+}
+
+/// An OpenGL-style Phong material plus reflection and refraction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// Reflects ambient light (`GL_AMBIENT`).
+    pub ambient: Rgb,
+    /// Reflects diffuse light (`GL_DIFFUSE`).
+    pub diffuse: Rgb,
+    /// Reflects specular light (`GL_SPECULAR`).
+    pub specular: Rgb,
+    /// Emitted colour (`GL_EMISSION`).
+    pub emission: Rgb,
+    /// Specular exponent (`GL_SHININESS`), non-negative; not capped at 128 as OpenGL does.
+    pub shininess: f64,
+    /// Weight of the mirror ray, in [0, 1].
+    pub reflectivity: f64,
+    /// Weight of the transmitted ray and factor on light rays passing through, in [0, 1].
+    pub transparency: f64,
+    /// Index of refraction, positive.
+    pub ior: f64,
+}
+
+impl Default for Material {
+    /// OpenGL's default material (ambient 0.2, diffuse 0.8, no specular, no emission), opaque,
+    /// not reflective, ior 1.
+    fn default() -> Self {
+        Material {
+            ambient: DVec3::splat(0.2),
+            diffuse: DVec3::splat(0.8),
+            specular: DVec3::ZERO,
+            emission: DVec3::ZERO,
+            shininess: 0.0,
+            reflectivity: 0.0,
+            transparency: 0.0,
+            ior: 1.0,
+        }
+    }
+}
+
+/// A sphere.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sphere {
+    /// Centre.
+    pub center: DVec3,
+    /// Radius, positive and finite.
+    pub radius: f64,
+    /// Index into [`Scene::materials`].
+    pub material: u32,
+}
+
+/// An infinite plane: the points `p` with `normal · p = offset`.
+///
+/// The normal points to the outside; transparent planes bound a half-space medium on the side
+/// opposite the normal.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plane {
+    /// Unit normal.
+    pub normal: DVec3,
+    /// Signed distance of the plane from the origin along `normal`.
+    pub offset: f64,
+    /// Index into [`Scene::materials`].
+    pub material: u32,
+}
+
+/// A light source with OpenGL's ambient, diffuse and specular intensities.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Light {
+    /// Where the light is and how it spreads.
+    pub kind: LightKind,
+    /// Ambient intensity (`GL_AMBIENT` of the light), unshadowed.
+    pub ambient: Rgb,
+    /// Diffuse intensity.
+    pub diffuse: Rgb,
+    /// Specular intensity.
+    pub specular: Rgb,
+}
+
+/// The three kinds of light.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LightKind {
+    /// A point light radiating in all directions.
+    Point {
+        /// Position.
+        position: DVec3,
+        /// Constant, linear and quadratic attenuation `(kc, kl, kq)`; not all zero, none negative.
+        attenuation: DVec3,
+    },
+    /// A spot light: a point light limited to a cone.
+    Spot {
+        /// Position.
+        position: DVec3,
+        /// Unit axis of the cone.
+        direction: DVec3,
+        /// Half-angle of the cone in degrees, in [0, 90], or exactly 180 (no cone).
+        cutoff: f64,
+        /// Spot exponent, non-negative.
+        exponent: f64,
+        /// Constant, linear and quadratic attenuation `(kc, kl, kq)`.
+        attenuation: DVec3,
+    },
+    /// A light infinitely far away, shining along `direction`.
+    Directional {
+        /// Unit direction the light travels in.
+        direction: DVec3,
+    },
+}
