@@ -4,4 +4,7 @@
 //! `syntax` (lexer, grammar glue, AST) → `check` (evaluation, typing, diagnostics) →
 //! `lower` (the checked program to a [`scene::Scene`]) → `render` → `cli`.
 
+pub mod diag;
 pub mod scene;
+pub mod source;
+pub mod syntax;

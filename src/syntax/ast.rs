@@ -1,0 +1,207 @@
+//! The syntax tree: what the grammar builds. Every node has a span; names borrow the source.
+//!
+//! The tree mirrors the text and knows nothing of types or defaults; `check` gives it meaning.
+
+use crate::syntax::Span;
+
+/// A name with its place.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ident<'s> {
+    /// The name as written.
+    pub name: &'s str,
+    /// Where it is written.
+    pub span: Span,
+}
+
+/// A top-level or loop-body item.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Item<'s> {
+    /// What kind of item.
+    pub kind: ItemKind<'s>,
+    /// The whole item.
+    pub span: Span,
+}
+
+/// The kinds of item.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ItemKind<'s> {
+    /// `render { ... }`, `camera { ... }`, `sphere { ... }`, `plane { ... }`.
+    Block(Block<'s>),
+    /// `material NAME { ... }`
+    Material {
+        /// The material's name.
+        name: Ident<'s>,
+        /// Its properties.
+        block: Block<'s>,
+    },
+    /// `light KIND { ... }`
+    Light {
+        /// `point`, `spot` or `directional` (checked later, so a typo gets did-you-mean).
+        kind: Ident<'s>,
+        /// Its properties.
+        block: Block<'s>,
+    },
+    /// `let NAME = EXPR;`
+    Let {
+        /// The bound name.
+        name: Ident<'s>,
+        /// Its value.
+        value: Expr<'s>,
+    },
+    /// `for NAME in START..END { ITEMS }`
+    For(Box<For<'s>>),
+    /// Something that did not parse; already reported.
+    Error,
+}
+
+/// A `for` loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct For<'s> {
+    /// The loop variable.
+    pub var: Ident<'s>,
+    /// Inclusive start.
+    pub start: Expr<'s>,
+    /// Exclusive end.
+    pub end: Expr<'s>,
+    /// The repeated items.
+    pub body: Vec<Item<'s>>,
+    /// Loop nesting depth of this loop (1 for an outermost loop).
+    pub depth: u16,
+}
+
+/// Which keyword opened a block.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BlockKind {
+    /// `render`
+    Render,
+    /// `camera`
+    Camera,
+    /// `sphere`
+    Sphere,
+    /// `plane`
+    Plane,
+    /// `material NAME`
+    Material,
+    /// `light KIND`
+    Light,
+}
+
+impl BlockKind {
+    /// The keyword.
+    pub fn keyword(self) -> &'static str {
+        match self {
+            BlockKind::Render => "render",
+            BlockKind::Camera => "camera",
+            BlockKind::Sphere => "sphere",
+            BlockKind::Plane => "plane",
+            BlockKind::Material => "material",
+            BlockKind::Light => "light",
+        }
+    }
+}
+
+/// `{ name: value, ... }` after a keyword.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Block<'s> {
+    /// Which keyword opened it.
+    pub kind: BlockKind,
+    /// The keyword's span.
+    pub keyword: Span,
+    /// The properties in order. Malformed ones are left out (and were reported).
+    pub properties: Vec<Property<'s>>,
+    /// Whether a property failed to parse, so "missing property" would be noise.
+    pub had_errors: bool,
+}
+
+/// `name: value`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Property<'s> {
+    /// The property name.
+    pub name: Ident<'s>,
+    /// The value.
+    pub value: Expr<'s>,
+}
+
+/// An expression.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expr<'s> {
+    /// What it is.
+    pub kind: ExprKind<'s>,
+    /// Where it is.
+    pub span: Span,
+    /// Height of the tree below this node, capped at [`MAX_EXPR_DEPTH`].
+    pub depth: u16,
+}
+
+/// Expressions nested deeper than this are replaced by an error node, so that no later pass
+/// recurses without bound. Picked well above any hand-written scene.
+pub const MAX_EXPR_DEPTH: u16 = 128;
+
+/// `for` loops nested deeper than this are an error, for the same reason.
+pub const MAX_LOOP_DEPTH: u16 = 32;
+
+/// The kinds of expression.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ExprKind<'s> {
+    /// `1.5`
+    Number(f64),
+    /// `true`, `false`
+    Bool(bool),
+    /// `auto`
+    Auto,
+    /// `#rrggbb`
+    Hex([u8; 3]),
+    /// A variable or material name.
+    Name(&'s str),
+    /// `(x, y, z)`, or a list of another length (a type error, reported by `check`).
+    Tuple(Vec<Expr<'s>>),
+    /// `-x`
+    Neg(Box<Expr<'s>>),
+    /// `a + b` and friends.
+    Binary(BinOp, Box<[Expr<'s>; 2]>),
+    /// `f(a, b)`
+    Call(Ident<'s>, Vec<Expr<'s>>),
+    /// Did not parse; already reported.
+    Error,
+}
+
+/// Binary operators.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BinOp {
+    /// `+`
+    Add,
+    /// `-`
+    Sub,
+    /// `*`
+    Mul,
+    /// `/`
+    Div,
+}
+
+impl BinOp {
+    /// The operator as written.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            BinOp::Add => "+",
+            BinOp::Sub => "-",
+            BinOp::Mul => "*",
+            BinOp::Div => "/",
+        }
+    }
+}
+
+impl<'s> Expr<'s> {
+    /// A leaf node.
+    pub fn leaf(kind: ExprKind<'s>, span: Span) -> Self {
+        Expr {
+            kind,
+            span,
+            depth: 0,
+        }
+    }
+
+    /// Whether this is an error node (or one was found below it).
+    pub fn is_error(&self) -> bool {
+        matches!(self.kind, ExprKind::Error)
+    }
+}

@@ -1,0 +1,471 @@
+//! The lexer: source text to tokens, with lexical errors as diagnostics, never as failures.
+//!
+//! `logos` does the matching. Malformed input (a stray character, a bad number, an unterminated
+//! comment, a bad hex colour) is reported through [`LexError`] and turned into either nothing (the
+//! parser never sees it) or an [`Token::Invalid`] placeholder that the grammar accepts wherever a
+//! value may stand, so one typo does not derail the parse of the rest of the block.
+
+use logos::Logos;
+
+use crate::diag::{Code, Diag};
+use crate::syntax::Span;
+
+/// A `#rrggbb` colour as 0..=255 components.
+pub type Rgb8 = [u8; 3];
+
+/// A token of the scene language. Identifier slices borrow from the source.
+#[derive(Logos, Clone, Copy, Debug, PartialEq)]
+#[logos(skip r"[ \t\r\n\f\u{FEFF}]+")]
+#[logos(skip(r"//[^\n]*", allow_greedy = true))]
+#[logos(skip(r"/\*([^*]|\*+[^*/])*\*+/", allow_greedy = true))]
+pub enum Token<'s> {
+    /// `render`
+    #[token("render")]
+    Render,
+    /// `camera`
+    #[token("camera")]
+    Camera,
+    /// `material`
+    #[token("material")]
+    Material,
+    /// `light`
+    #[token("light")]
+    Light,
+    /// `plane`
+    #[token("plane")]
+    Plane,
+    /// `sphere`
+    #[token("sphere")]
+    Sphere,
+    /// `let`
+    #[token("let")]
+    Let,
+    /// `for`
+    #[token("for")]
+    For,
+    /// `in`
+    #[token("in")]
+    In,
+    /// `true`
+    #[token("true")]
+    True,
+    /// `false`
+    #[token("false")]
+    False,
+    /// `auto`
+    #[token("auto")]
+    Auto,
+    /// A name: variable, material, property, light kind or function.
+    #[regex(r"[A-Za-z_][A-Za-z0-9_]*")]
+    Ident(&'s str),
+    /// A number literal (finite: overflowing literals are reported and become `Invalid`).
+    #[regex(r"[0-9]+(\.[0-9]+)?([eE][+-]?[0-9]+)?", |lex| parse_number(lex.slice()), priority = 10)]
+    #[regex(r"\.[0-9]+([eE][+-]?[0-9]+)?", |lex| parse_number(lex.slice()), priority = 10)]
+    Number(f64),
+    /// `#rrggbb`, as 0..=255 components.
+    #[regex(r"#[0-9a-fA-F]{6}", |lex| parse_hex(lex.slice()), priority = 10)]
+    Hex([u8; 3]),
+    /// `{`
+    #[token("{")]
+    LBrace,
+    /// `}`
+    #[token("}")]
+    RBrace,
+    /// `(`
+    #[token("(")]
+    LParen,
+    /// `)`
+    #[token(")")]
+    RParen,
+    /// `,`
+    #[token(",")]
+    Comma,
+    /// `:`
+    #[token(":")]
+    Colon,
+    /// `;`
+    #[token(";")]
+    Semi,
+    /// `=`
+    #[token("=")]
+    Eq,
+    /// `..`
+    #[token("..")]
+    DotDot,
+    /// `+`
+    #[token("+")]
+    Plus,
+    /// `-`
+    #[token("-")]
+    Minus,
+    /// `*`
+    #[token("*")]
+    Star,
+    /// `/`
+    #[token("/")]
+    Slash,
+
+    /// A malformed number such as `1e`, `3px` or `1.2.3` (reported, then passed on as `Invalid`).
+    #[regex(r"[0-9]+(\.[0-9]+)?([eE][+-]?|([eE][+-]?[0-9]+)?[A-Za-z_][A-Za-z0-9_]*)")]
+    #[regex(r"[0-9]+\.[0-9]+\.[0-9][0-9.]*")]
+    BadNumber,
+    /// A `#` not followed by exactly six hex digits.
+    #[regex(r"#[0-9A-Za-z_]*")]
+    BadHex,
+    /// `/*` with no closing `*/`; runs to the end of the file.
+    #[regex(r"/\*([^*]|\*+[^*/])*\**", allow_greedy = true)]
+    UnterminatedComment,
+    /// Stands for a malformed value that was already reported; the grammar accepts it as a value.
+    Invalid,
+}
+
+impl Token<'_> {
+    /// How the token reads in a message: "`sphere`", "a number", "the name `foo`".
+    pub fn describe(&self) -> String {
+        match self {
+            Token::Ident(name) => format!("the name `{name}`"),
+            Token::Number(_) => "a number".to_string(),
+            Token::Hex(_) => "a colour".to_string(),
+            Token::Invalid | Token::BadNumber | Token::BadHex => "an invalid value".to_string(),
+            Token::UnterminatedComment => "a comment".to_string(),
+            other => format!("`{}`", other.text()),
+        }
+    }
+
+    /// The fixed text of keyword and punctuation tokens (empty for the others).
+    pub fn text(&self) -> &'static str {
+        match self {
+            Token::Render => "render",
+            Token::Camera => "camera",
+            Token::Material => "material",
+            Token::Light => "light",
+            Token::Plane => "plane",
+            Token::Sphere => "sphere",
+            Token::Let => "let",
+            Token::For => "for",
+            Token::In => "in",
+            Token::True => "true",
+            Token::False => "false",
+            Token::Auto => "auto",
+            Token::LBrace => "{",
+            Token::RBrace => "}",
+            Token::LParen => "(",
+            Token::RParen => ")",
+            Token::Comma => ",",
+            Token::Colon => ":",
+            Token::Semi => ";",
+            Token::Eq => "=",
+            Token::DotDot => "..",
+            Token::Plus => "+",
+            Token::Minus => "-",
+            Token::Star => "*",
+            Token::Slash => "/",
+            _ => "",
+        }
+    }
+
+    /// Keywords that begin an item (`sphere`, `for`, ...): where the parser resynchronises.
+    pub fn starts_item(&self) -> bool {
+        matches!(
+            self,
+            Token::Render
+                | Token::Camera
+                | Token::Material
+                | Token::Light
+                | Token::Plane
+                | Token::Sphere
+                | Token::Let
+                | Token::For
+        )
+    }
+}
+
+/// The item keywords, for did-you-mean suggestions on garbage at the top level.
+pub const ITEM_KEYWORDS: &[&str] = &[
+    "render", "camera", "material", "light", "plane", "sphere", "let", "for",
+];
+
+/// A token with its byte span, as the parser consumes it.
+pub type Spanned<'s> = (usize, Token<'s>, usize);
+
+/// Wraps the `logos` lexer: skips or replaces malformed input and reports it.
+pub struct Lexer<'s> {
+    inner: logos::Lexer<'s, Token<'s>>,
+    /// A stray-character run not yet reported, so that `@@@` gives one diagnostic, not three.
+    stray: Option<std::ops::Range<usize>>,
+    /// A token read past the stray run, returned next.
+    held: Option<Spanned<'s>>,
+}
+
+/// The diagnostics a lexer found, handed out as they occur.
+pub type LexError = Diag;
+
+impl<'s> Lexer<'s> {
+    /// Starts lexing `source`.
+    pub fn new(source: &'s str) -> Self {
+        Lexer {
+            inner: Token::lexer(source),
+            stray: None,
+            held: None,
+        }
+    }
+
+    /// The next token, or `None` at the end. Lexical problems go to `report`.
+    pub fn next_token(&mut self, report: &mut dyn FnMut(LexError)) -> Option<Spanned<'s>> {
+        if let Some(held) = self.held.take() {
+            return Some(held);
+        }
+        loop {
+            let Some(result) = self.inner.next() else {
+                self.flush_stray(report);
+                return None;
+            };
+            let range = self.inner.span();
+            let Ok(token) = result else {
+                // Extend the run of stray characters.
+                match &mut self.stray {
+                    Some(run) if run.end == range.start => run.end = range.end,
+                    _ => {
+                        self.flush_stray(report);
+                        self.stray = Some(range);
+                    }
+                }
+                continue;
+            };
+            let token = match token {
+                Token::BadNumber => {
+                    report(bad_number(self.inner.slice(), &range));
+                    Token::Invalid
+                }
+                Token::Number(value) => {
+                    // Overflowing literals parse to infinity; no scene needs them.
+                    if !value.is_finite() {
+                        report(
+                            Diag::error(Code::BadNumber, "number is too large")
+                                .with_label(span_of(&range), "this does not fit in a 64-bit float"),
+                        );
+                        Token::Invalid
+                    } else {
+                        Token::Number(value)
+                    }
+                }
+                Token::BadHex => {
+                    let text = self.inner.slice();
+                    report(
+                        Diag::error(Code::BadHexColor, format!("bad hex colour `{text}`"))
+                            .with_label(span_of(&range), "expected `#` and six hex digits")
+                            .with_help("write a colour as `#rrggbb`, for example `#ff8000`"),
+                    );
+                    Token::Invalid
+                }
+                Token::UnterminatedComment => {
+                    report(
+                        Diag::error(Code::UnterminatedComment, "unterminated block comment")
+                            .with_label(
+                                span_of(&(range.start..range.start + 2)),
+                                "this comment is never closed",
+                            )
+                            .with_help("close it with `*/`"),
+                    );
+                    continue;
+                }
+                other => other,
+            };
+            if self.stray.is_some() {
+                self.flush_stray(report);
+            }
+            return Some((range.start, token, range.end));
+        }
+    }
+
+    fn flush_stray(&mut self, report: &mut dyn FnMut(LexError)) {
+        if let Some(run) = self.stray.take() {
+            report(stray(self.inner.source(), run));
+        }
+    }
+}
+
+/// Parses the text of a [`Token::Number`].
+pub fn parse_number(text: &str) -> f64 {
+    // The regex admits only forms that `f64::from_str` accepts (".5" included).
+    text.parse().unwrap_or(f64::NAN)
+}
+
+/// Parses the text of a [`Token::Hex`] into 0..=255 components.
+pub fn parse_hex(text: &str) -> [u8; 3] {
+    let digits = text.trim_start_matches('#');
+    let byte = |i: usize| u8::from_str_radix(digits.get(i..i + 2).unwrap_or("00"), 16).unwrap_or(0);
+    [byte(0), byte(2), byte(4)]
+}
+
+fn span_of(range: &std::ops::Range<usize>) -> Span {
+    Span::new(range.start, range.end)
+}
+
+fn bad_number(text: &str, range: &std::ops::Range<usize>) -> Diag {
+    let diag = Diag::error(Code::BadNumber, format!("malformed number `{text}`"));
+    let exponent_without_digits = text.ends_with(['e', 'E', '+', '-']);
+    if exponent_without_digits {
+        diag.with_label(span_of(range), "the exponent has no digits")
+            .with_help("write an exponent like `1e-3`")
+    } else if text.matches('.').count() > 1 {
+        diag.with_label(span_of(range), "a number has at most one decimal point")
+    } else {
+        // Digits run into letters: `3px`, `2x`.
+        let digits = text
+            .find(|c: char| c.is_ascii_alphabetic() || c == '_')
+            .unwrap_or(text.len());
+        diag.with_label(span_of(range), "letters directly after a number")
+            .with_help(format!(
+                "numbers have no units; write `{}`, or put an operator between a number and a name",
+                &text[..digits]
+            ))
+    }
+}
+
+fn stray(source: &str, run: std::ops::Range<usize>) -> Diag {
+    let text = &source[run.clone()];
+    if text.contains('\u{FFFD}') {
+        return Diag::error(Code::InvalidUtf8, "invalid UTF-8")
+            .with_label(span_of(&run), "these bytes are not valid UTF-8")
+            .with_help("scene files must be UTF-8 text");
+    }
+    let shown: String = text.chars().take(16).collect();
+    let (message, label) = if text.chars().count() == 1 {
+        (
+            format!("stray character `{}`", shown.escape_debug()),
+            "not part of the scene language",
+        )
+    } else {
+        (
+            format!("stray characters `{}`", shown.escape_debug()),
+            "not part of the scene language",
+        )
+    };
+    let mut diag = Diag::error(Code::StrayCharacter, message).with_label(span_of(&run), label);
+    diag = match text {
+        "." => diag.with_help("write numbers with a digit after the point, like `1.0`"),
+        "\"" | "'" => diag.with_help("the scene language has no strings; names are written bare"),
+        "<" | ">" => diag.with_help("write vectors as `(x, y, z)`"),
+        "[" | "]" => diag.with_help("write vectors as `(x, y, z)`"),
+        "#" => diag.with_help("write a colour as `#rrggbb`"),
+        _ => diag,
+    };
+    diag
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lex(src: &str) -> (Vec<Token<'_>>, Vec<Diag>) {
+        let mut lexer = Lexer::new(src);
+        let mut diags = Vec::new();
+        let mut tokens = Vec::new();
+        while let Some((_, t, _)) = lexer.next_token(&mut |d| diags.push(d)) {
+            tokens.push(t);
+        }
+        (tokens, diags)
+    }
+
+    #[test]
+    fn keywords_names_and_punctuation() {
+        let (tokens, diags) = lex("sphere { center: (0, 1.5, -2) } spheres");
+        assert!(diags.is_empty());
+        assert_eq!(
+            tokens,
+            vec![
+                Token::Sphere,
+                Token::LBrace,
+                Token::Ident("center"),
+                Token::Colon,
+                Token::LParen,
+                Token::Number(0.0),
+                Token::Comma,
+                Token::Number(1.5),
+                Token::Comma,
+                Token::Minus,
+                Token::Number(2.0),
+                Token::RParen,
+                Token::RBrace,
+                Token::Ident("spheres"),
+            ]
+        );
+    }
+
+    #[test]
+    fn ranges_are_not_numbers() {
+        let (tokens, diags) = lex("0..10 1.5..3 .5");
+        assert!(diags.is_empty());
+        assert_eq!(
+            tokens,
+            vec![
+                Token::Number(0.0),
+                Token::DotDot,
+                Token::Number(10.0),
+                Token::Number(1.5),
+                Token::DotDot,
+                Token::Number(3.0),
+                Token::Number(0.5),
+            ]
+        );
+    }
+
+    #[test]
+    fn number_values() {
+        assert_eq!(parse_number("1.5e3"), 1500.0);
+        assert_eq!(parse_number(".25"), 0.25);
+        assert_eq!(parse_number("7"), 7.0);
+    }
+
+    #[test]
+    fn comments_are_skipped() {
+        let (tokens, diags) = lex("// a\n/* b * c ** / */ let /**/ x");
+        assert!(diags.is_empty());
+        assert_eq!(tokens, vec![Token::Let, Token::Ident("x")]);
+    }
+
+    #[test]
+    fn unterminated_comment_is_reported_once() {
+        let (tokens, diags) = lex("let /* never closed\n sphere {");
+        assert_eq!(tokens, vec![Token::Let]);
+        assert_eq!(diags.len(), 1);
+        assert_eq!(diags[0].code, Code::UnterminatedComment);
+        assert_eq!(diags[0].labels[0].span, Span::new(4, 6));
+    }
+
+    #[test]
+    fn bad_numbers_become_invalid_tokens() {
+        for src in ["1e", "3px", "1.2.3", "2.5e+", "1e999"] {
+            let (tokens, diags) = lex(src);
+            assert_eq!(tokens, vec![Token::Invalid], "{src}");
+            assert_eq!(diags.len(), 1, "{src}");
+            assert_eq!(diags[0].code, Code::BadNumber, "{src}");
+        }
+    }
+
+    #[test]
+    fn hex_colours() {
+        let (tokens, diags) = lex("#FF8000 #ff80 #gg0000");
+        assert_eq!(tokens, vec![Token::Hex([255, 128, 0]), Token::Invalid, Token::Invalid]);
+        assert_eq!(diags.len(), 2);
+        assert!(diags.iter().all(|d| d.code == Code::BadHexColor));
+        assert_eq!(parse_hex("#FF8000"), [255, 128, 0]);
+    }
+
+    #[test]
+    fn stray_runs_are_merged() {
+        let (tokens, diags) = lex("let @@@ x $");
+        assert_eq!(tokens, vec![Token::Let, Token::Ident("x")]);
+        assert_eq!(diags.len(), 2);
+        assert_eq!(diags[0].labels[0].span, Span::new(4, 7));
+        assert_eq!(diags[1].labels[0].span, Span::new(10, 11));
+    }
+
+    #[test]
+    fn replacement_characters_read_as_invalid_utf8() {
+        let (_, diags) = lex("let \u{FFFD}\u{FFFD} x");
+        assert_eq!(diags.len(), 1);
+        assert_eq!(diags[0].code, Code::InvalidUtf8);
+    }
+}

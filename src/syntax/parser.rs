@@ -1,0 +1,743 @@
+//! Grammar glue: cuts the token stream into top-level items, runs the generated LALRPOP parser
+//! on each, and words its errors for people.
+//!
+//! Parsing item by item keeps memory proportional to the largest item rather than the file (a
+//! 100,000-sphere scene never holds more than one sphere's tree), and gives error recovery at
+//! every item keyword for free: the splitter knows the brace structure, so a block whose `}` is
+//! missing is closed where the next item begins, with one diagnostic that points at both places.
+
+use std::cell::RefCell;
+use std::collections::VecDeque;
+use std::convert::Infallible;
+use std::rc::Rc;
+
+use lalrpop_util::{ErrorRecovery, ParseError};
+
+use crate::diag::{Code, Diag, Diagnostics, did_you_mean};
+use crate::syntax::Span;
+use crate::syntax::ast::*;
+use crate::syntax::lexer::{ITEM_KEYWORDS, Lexer, Spanned, Token};
+
+lalrpop_util::lalrpop_mod!(
+    #[allow(clippy::all, clippy::pedantic, unused, missing_docs)]
+    grammar,
+    "/scene.rs"
+);
+
+/// Parses a whole source, collecting every item (tests, `--dump ast`).
+pub fn parse(source: &str) -> (Vec<Item<'_>>, Vec<Diag>) {
+    let mut diags = Diagnostics::with_cap(usize::MAX);
+    let mut items = Vec::new();
+    parse_items(source, &mut diags, |chunk, _| items.extend(chunk));
+    (items, diags.into_vec())
+}
+
+/// Parses `source` one top-level item at a time, handing each to `each` as soon as it is built.
+/// Lexical and syntax errors go to `diags` in source order.
+pub fn parse_items<'s>(
+    source: &'s str,
+    diags: &mut Diagnostics,
+    mut each: impl FnMut(Vec<Item<'s>>, &mut Diagnostics),
+) {
+    let recent = Rc::new(RefCell::new(Recent::default()));
+    let mut splitter = Splitter::new(source, recent.clone());
+    let parser = grammar::ChunkParser::new();
+    let mut ctx = Ctx {
+        source_len: source.len(),
+        diags: Vec::new(),
+        recent,
+        deep_reported: false,
+    };
+    while splitter.start_chunk() {
+        ctx.deep_reported = false;
+        let result = parser.parse(&mut ctx, ChunkTokens(&mut splitter));
+        let items = match result {
+            Ok(items) => items,
+            Err(error) => {
+                ctx.report(error);
+                Vec::new()
+            }
+        };
+        // Lexer, splitter and parser diagnostics of this item, in source order.
+        let mut found = std::mem::take(&mut splitter.diags);
+        found.append(&mut ctx.diags);
+        found.sort_by_key(|d| d.primary_span().map(|s| s.start));
+        for diag in found {
+            diags.syntax(diag);
+        }
+        if !items.is_empty() {
+            each(items, diags);
+        }
+    }
+}
+
+/// The last few tokens handed to the parser, so that an error can say what came before it
+/// ("expected `:` after property name `radius`").
+#[derive(Default)]
+struct Recent<'s> {
+    ring: VecDeque<Spanned<'s>>,
+    /// The token after the end of the current item, if the item was cut before it.
+    next: Option<Spanned<'s>>,
+}
+
+const RECENT: usize = 8;
+
+impl<'s> Recent<'s> {
+    fn push(&mut self, token: Spanned<'s>) {
+        if self.ring.len() == RECENT {
+            self.ring.pop_front();
+        }
+        self.ring.push_back(token);
+    }
+
+    /// The tokens that end at or before `offset`, nearest first.
+    fn before(&self, offset: usize) -> impl Iterator<Item = &Token<'s>> {
+        self.ring
+            .iter()
+            .rev()
+            .filter(move |(_, _, end)| *end <= offset)
+            .map(|(_, t, _)| t)
+    }
+}
+
+/// What kind of braces a `{` opened.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Braces {
+    /// A property block: `sphere { ... }`.
+    Properties,
+    /// A loop body: `for i in 0..3 { ... }`.
+    Items,
+}
+
+/// Cuts the token stream into top-level items by following the braces.
+struct Splitter<'s> {
+    lexer: Lexer<'s>,
+    source: &'s str,
+    /// Real tokens read ahead (at most two: `material` needs to see whether `:` follows).
+    ahead: VecDeque<Spanned<'s>>,
+    /// Tokens made up by the splitter (closing braces, a `;`) to hand out first.
+    injected: VecDeque<Spanned<'s>>,
+    /// The open braces: what they opened and where.
+    open: Vec<(Braces, Span)>,
+    /// A `for` was seen and its body's `{` not yet.
+    for_header: bool,
+    /// The current item's first token.
+    first: Option<Token<'s>>,
+    /// Whether the current item has had a `;` at depth 0 (for `let`).
+    ended: bool,
+    /// The current item is over: hand out nothing more until the next `start_chunk`.
+    over: bool,
+    recent: Rc<RefCell<Recent<'s>>>,
+    /// Lexical and structural diagnostics of the current item.
+    diags: Vec<Diag>,
+}
+
+impl<'s> Splitter<'s> {
+    fn new(source: &'s str, recent: Rc<RefCell<Recent<'s>>>) -> Self {
+        Splitter {
+            lexer: Lexer::new(source),
+            source,
+            ahead: VecDeque::new(),
+            injected: VecDeque::new(),
+            open: Vec::new(),
+            for_header: false,
+            first: None,
+            ended: false,
+            over: false,
+            recent,
+            diags: Vec::new(),
+        }
+    }
+
+    /// Begins the next item; false at the end of the input.
+    fn start_chunk(&mut self) -> bool {
+        self.over = false;
+        self.first = None;
+        self.ended = false;
+        self.recent.borrow_mut().next = None;
+        self.peek(0).is_some()
+    }
+
+    /// The `n`th real token ahead, reading from the lexer as needed.
+    fn peek(&mut self, n: usize) -> Option<Spanned<'s>> {
+        while self.ahead.len() <= n {
+            let diags = &mut self.diags;
+            let token = self.lexer.next_token(&mut |d| diags.push(d))?;
+            self.ahead.push_back(token);
+        }
+        self.ahead.get(n).copied()
+    }
+
+    /// The next token of the current item, or `None` where the item ends.
+    fn next_token(&mut self) -> Option<Spanned<'s>> {
+        let token = self.next_token_inner();
+        if let Some(token) = token {
+            self.recent.borrow_mut().push(token);
+        }
+        token
+    }
+
+    fn next_token_inner(&mut self) -> Option<Spanned<'s>> {
+        if let Some(token) = self.injected.pop_front() {
+            return Some(token);
+        }
+        if self.over {
+            return None;
+        }
+        loop {
+            let Some(token) = self.peek(0) else {
+                return self.end_of_input();
+            };
+            let (start, kind, end) = token;
+            match self.open.last().copied() {
+                None => {
+                    if kind.starts_item() && self.first.is_some() {
+                        return self.cut_before(token);
+                    }
+                    if kind == Token::RBrace {
+                        self.ahead.pop_front();
+                        self.diags.push(
+                            Diag::error(Code::UnmatchedBrace, "unmatched `}`")
+                                .with_label(Span::new(start, end), "no `{` is open here")
+                                .with_help("remove it, or add the `{` it was meant to close"),
+                        );
+                        continue;
+                    }
+                }
+                Some((Braces::Properties, _)) if self.begins_item_here(kind) => {
+                    return self.close_unclosed(token);
+                }
+                _ => {}
+            }
+            self.ahead.pop_front();
+            self.first.get_or_insert(kind);
+            match kind {
+                Token::LBrace => {
+                    let braces = if std::mem::take(&mut self.for_header) {
+                        Braces::Items
+                    } else {
+                        Braces::Properties
+                    };
+                    self.open.push((braces, Span::new(start, end)));
+                }
+                Token::RBrace => {
+                    self.open.pop();
+                    if self.open.is_empty() {
+                        self.over = true;
+                    }
+                }
+                Token::For => self.for_header = true,
+                Token::Semi if self.open.is_empty() => {
+                    self.ended = true;
+                    self.over = true;
+                }
+                _ => {}
+            }
+            return Some(token);
+        }
+    }
+
+    /// Whether `kind`, met inside a property block, must begin a new item (so the block was
+    /// never closed). `material` followed by `:` is the property, not the item.
+    fn begins_item_here(&mut self, kind: Token<'s>) -> bool {
+        match kind {
+            Token::Let => false,
+            Token::Material => !matches!(self.peek(1), Some((_, Token::Colon, _))),
+            other => other.starts_item(),
+        }
+    }
+
+    /// The next item begins at `token`; end this one first.
+    fn cut_before(&mut self, token: Spanned<'s>) -> Option<Spanned<'s>> {
+        self.over = true;
+        if self.first == Some(Token::Let) && !self.ended {
+            // `let x = 1` followed by an item: supply the `;` so the binding is kept.
+            let at = self.last_end();
+            self.diags.push(
+                Diag::error(Code::UnexpectedToken, "expected `;` after the value of `let`")
+                    .with_label(Span::new(at, at), "add `;` here")
+                    .with_label(
+                        Span::new(token.0, token.2),
+                        format!("the next item begins with {}", token.1.describe()),
+                    ),
+            );
+            return Some((at, Token::Semi, at));
+        }
+        self.recent.borrow_mut().next = Some(token);
+        None
+    }
+
+    /// A property block is still open where `token` begins a new item: close it (and any
+    /// enclosing property blocks) there, with one diagnostic.
+    fn close_unclosed(&mut self, token: Spanned<'s>) -> Option<Spanned<'s>> {
+        let at = self.last_end();
+        let mut first_open = None;
+        while let Some((Braces::Properties, open)) = self.open.last().copied() {
+            self.open.pop();
+            first_open = Some(open);
+            self.injected.push_back((at, Token::RBrace, at));
+        }
+        if let Some(open) = first_open {
+            self.diags.push(
+                Diag::error(Code::UnclosedBlock, "unclosed `{`")
+                    .with_label(open, "this block is never closed")
+                    .with_label(
+                        Span::new(token.0, token.2),
+                        format!("expected `}}` before {}", token.1.describe()),
+                    )
+                    .with_help("add `}` at the end of the block"),
+            );
+        }
+        if self.open.is_empty() {
+            self.over = true;
+            self.recent.borrow_mut().next = Some(token);
+        }
+        self.injected.pop_front()
+    }
+
+    /// The input ended: close whatever is open.
+    fn end_of_input(&mut self) -> Option<Spanned<'s>> {
+        let at = self.source.len();
+        if self.first == Some(Token::Let) && !self.ended && !self.over {
+            self.ended = true;
+            self.over = true;
+            let end = self.last_end();
+            self.diags.push(
+                Diag::error(Code::UnexpectedEof, "expected `;` after the value of `let`")
+                    .with_label(Span::new(end, end), "add `;` here"),
+            );
+            return Some((end, Token::Semi, end));
+        }
+        if let Some(&(braces, innermost)) = self.open.last() {
+            let what = match braces {
+                Braces::Properties => "this block is never closed",
+                Braces::Items => "this loop body is never closed",
+            };
+            self.diags.push(
+                Diag::error(Code::UnclosedBlock, "unclosed `{`")
+                    .with_label(innermost, what)
+                    .with_label(Span::new(at, at), "the file ends here")
+                    .with_help("add `}` at the end of the block"),
+            );
+            for _ in 0..self.open.len() {
+                self.injected.push_back((at, Token::RBrace, at));
+            }
+            self.open.clear();
+            self.over = true;
+            return self.injected.pop_front();
+        }
+        self.over = true;
+        None
+    }
+
+    fn last_end(&self) -> usize {
+        self.recent.borrow().ring.back().map_or(0, |t| t.2)
+    }
+}
+
+/// The tokens of one item, as the generated parser wants them.
+struct ChunkTokens<'a, 's>(&'a mut Splitter<'s>);
+
+impl<'s> Iterator for ChunkTokens<'_, 's> {
+    type Item = Result<Spanned<'s>, Infallible>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        self.0.next_token().map(Ok)
+    }
+}
+
+/// State the grammar actions share: diagnostics and depth limits.
+pub struct Ctx<'s> {
+    source_len: usize,
+    diags: Vec<Diag>,
+    recent: Rc<RefCell<Recent<'s>>>,
+    /// Only the first too-deep expression of an item is reported.
+    deep_reported: bool,
+}
+
+type Recovery<'s> = ErrorRecovery<usize, Token<'s>, Infallible>;
+
+impl<'s> Ctx<'s> {
+    /// `render`/`camera`/`sphere`/`plane` blocks.
+    pub fn block_item(
+        &mut self,
+        (kind, keyword): (BlockKind, Span),
+        props: (Vec<Option<Property<'s>>>, Span),
+        span: Span,
+    ) -> Item<'s> {
+        Item {
+            kind: ItemKind::Block(block(kind, keyword, props.0)),
+            span,
+        }
+    }
+
+    /// `material NAME { ... }`
+    pub fn material_item(
+        &mut self,
+        keyword: Span,
+        name: Ident<'s>,
+        props: (Vec<Option<Property<'s>>>, Span),
+        span: Span,
+    ) -> Item<'s> {
+        Item {
+            kind: ItemKind::Material {
+                name,
+                block: block(BlockKind::Material, keyword, props.0),
+            },
+            span,
+        }
+    }
+
+    /// `light KIND { ... }`
+    pub fn light_item(
+        &mut self,
+        keyword: Span,
+        kind: Ident<'s>,
+        props: (Vec<Option<Property<'s>>>, Span),
+        span: Span,
+    ) -> Item<'s> {
+        Item {
+            kind: ItemKind::Light {
+                kind,
+                block: block(BlockKind::Light, keyword, props.0),
+            },
+            span,
+        }
+    }
+
+    /// `for VAR in START..END { BODY }`, with the nesting limit.
+    pub fn for_item(
+        &mut self,
+        var: Ident<'s>,
+        start: Expr<'s>,
+        end: Expr<'s>,
+        body: Vec<Item<'s>>,
+        span: Span,
+    ) -> Item<'s> {
+        let inner = body
+            .iter()
+            .map(|item| match &item.kind {
+                ItemKind::For(f) => f.depth,
+                _ => 0,
+            })
+            .max()
+            .unwrap_or(0);
+        if inner >= MAX_LOOP_DEPTH {
+            if inner == MAX_LOOP_DEPTH {
+                self.diags.push(
+                    Diag::error(Code::NestedTooDeeply, "loops nested too deeply")
+                        .with_label(
+                            Span::new(span.start as usize, var.span.end as usize),
+                            format!("more than {MAX_LOOP_DEPTH} nested `for` loops"),
+                        ),
+                );
+            }
+            // Keep the depth so enclosing loops are dropped silently too.
+            return Item {
+                kind: ItemKind::For(Box::new(For {
+                    var,
+                    start: Expr::leaf(ExprKind::Error, start.span),
+                    end: Expr::leaf(ExprKind::Error, end.span),
+                    body: Vec::new(),
+                    depth: MAX_LOOP_DEPTH + 1,
+                })),
+                span,
+            };
+        }
+        Item {
+            kind: ItemKind::For(Box::new(For {
+                var,
+                start,
+                end,
+                body,
+                depth: inner + 1,
+            })),
+            span,
+        }
+    }
+
+    /// `-e`
+    pub fn neg(&mut self, e: Expr<'s>, span: Span) -> Expr<'s> {
+        let depth = e.depth;
+        self.node(ExprKind::Neg(Box::new(e)), span, depth)
+    }
+
+    /// `a op b`
+    pub fn binary(&mut self, op: BinOp, a: Expr<'s>, b: Expr<'s>, span: Span) -> Expr<'s> {
+        let depth = a.depth.max(b.depth);
+        self.node(ExprKind::Binary(op, Box::new([a, b])), span, depth)
+    }
+
+    /// `f(args)`
+    pub fn call(&mut self, f: Ident<'s>, args: Vec<Expr<'s>>, span: Span) -> Expr<'s> {
+        let depth = args.iter().map(|a| a.depth).max().unwrap_or(0);
+        self.node(ExprKind::Call(f, args), span, depth)
+    }
+
+    /// `(a)` is `a`; `(x, y, z)` is a vector; other lengths are left for `check` to report.
+    pub fn tuple(&mut self, mut items: Vec<Expr<'s>>, span: Span) -> Expr<'s> {
+        if items.len() == 1 {
+            let mut inner = items.pop().unwrap_or_else(|| Expr::leaf(ExprKind::Error, span));
+            // Parentheses are not nodes, but a deep pile of them still nests.
+            inner.span = span;
+            return inner;
+        }
+        let depth = items.iter().map(|a| a.depth).max().unwrap_or(0);
+        self.node(ExprKind::Tuple(items), span, depth)
+    }
+
+    /// A node above children of height `below`, or an error node past the depth limit.
+    fn node(&mut self, kind: ExprKind<'s>, span: Span, below: u16) -> Expr<'s> {
+        if below >= MAX_EXPR_DEPTH {
+            if !self.deep_reported {
+                self.deep_reported = true;
+                self.diags.push(
+                    Diag::error(Code::NestedTooDeeply, "expression nested too deeply")
+                        .with_label(
+                            span,
+                            format!("more than {MAX_EXPR_DEPTH} levels of operators or calls"),
+                        )
+                        .with_help("split it with `let`"),
+                );
+            }
+            return Expr {
+                kind: ExprKind::Error,
+                span,
+                depth: MAX_EXPR_DEPTH,
+            };
+        }
+        Expr {
+            kind,
+            span,
+            depth: below + 1,
+        }
+    }
+
+    /// Records a syntax error the parser recovered from.
+    pub fn recover(&mut self, recovery: Recovery<'s>) {
+        self.report(recovery.error);
+    }
+
+    /// Words a parse error for people.
+    fn report(&mut self, error: ParseError<usize, Token<'s>, Infallible>) {
+        let diag = match error {
+            ParseError::UnrecognizedToken {
+                token: (start, token, end),
+                expected,
+            } => {
+                if token == Token::RBrace && start == end {
+                    // A brace the splitter supplied for an unclosed block, already reported.
+                    return;
+                }
+                self.unexpected(
+                    start,
+                    &expected,
+                    Found::Token(token),
+                    Span::new(start, end),
+                )
+            }
+            ParseError::UnrecognizedEof { location, expected } => {
+                let next = self.recent.borrow().next;
+                match next {
+                    Some((start, token, end)) => {
+                        self.unexpected(location, &expected, Found::Token(token), Span::new(start, end))
+                    }
+                    None => self.unexpected(
+                        location,
+                        &expected,
+                        Found::End,
+                        Span::new(self.source_len, self.source_len),
+                    ),
+                }
+            }
+            ParseError::InvalidToken { location } => {
+                Diag::error(Code::UnexpectedToken, "invalid token")
+                    .with_label(Span::new(location, location + 1), "here")
+            }
+            ParseError::ExtraToken {
+                token: (start, token, end),
+            } => Diag::error(
+                Code::UnexpectedToken,
+                format!("unexpected {}", token.describe()),
+            )
+            .with_label(Span::new(start, end), "not expected here"),
+            ParseError::User { error } => match error {},
+        };
+        self.diags.push(diag);
+    }
+
+    /// "expected X after Y, found Z", from the expected-token list and the tokens before.
+    fn unexpected(&self, at: usize, expected: &[String], found: Found<'s>, span: Span) -> Diag {
+        let recent = self.recent.borrow();
+        let mut before = recent.before(at);
+        let prev = before.next().copied();
+        let prev2 = before.next().copied();
+        let has = |name: &str| expected.iter().any(|e| e.trim_matches('"') == name);
+        let found_text = match found {
+            Found::Token(t) => t.describe(),
+            Found::End => "the end of the file".to_string(),
+        };
+        let code = match found {
+            Found::End => Code::UnexpectedEof,
+            Found::Token(_) => Code::UnexpectedToken,
+        };
+        let expects_value = has("Num") && has("(");
+        let (message, label, help): (String, String, Option<String>) = if has(":")
+            && matches!(prev, Some(Token::Ident(_) | Token::Material))
+        {
+            let name = prev.map_or("", |p| match p {
+                Token::Ident(n) => n,
+                _ => "material",
+            });
+            (
+                format!("expected `:` after property name `{name}`"),
+                "expected `:` here".into(),
+                Some(format!("write `{name}: value`")),
+            )
+        } else if has("=") && matches!(prev2, Some(Token::Let)) {
+            let name = match prev {
+                Some(Token::Ident(n)) => n,
+                _ => "",
+            };
+            (
+                format!("expected `=` after `let {name}`"),
+                "expected `=` here".into(),
+                Some(format!("write `let {name} = value;`")),
+            )
+        } else if has(";") && !expects_value {
+            (
+                "expected `;` after the value of `let`".into(),
+                "expected `;` here".into(),
+                None,
+            )
+        } else if has("in") {
+            (
+                "expected `in` after the loop variable".into(),
+                "expected `in` here".into(),
+                Some("write `for i in 0..10 { ... }`".into()),
+            )
+        } else if has("..") && !expects_value {
+            (
+                "expected `..` between the bounds of the range".into(),
+                "expected `..` here".into(),
+                Some("write `for i in 0..10 { ... }`".into()),
+            )
+        } else if has("{") && expected.len() <= 2 {
+            let after = prev.map_or(String::new(), |p| format!(" after {}", p.describe()));
+            (
+                format!("expected `{{`{after}"),
+                "expected `{` here".into(),
+                None,
+            )
+        } else if has("Name") && matches!(prev, Some(Token::Material)) && !has(":") {
+            (
+                "expected a material name after `material`".into(),
+                "expected a name here".into(),
+                Some("write `material glass { ... }`".into()),
+            )
+        } else if has("Name") && matches!(prev, Some(Token::Light)) {
+            (
+                "expected a light kind after `light`".into(),
+                "expected `point`, `spot` or `directional` here".into(),
+                None,
+            )
+        } else if has("Name") && matches!(prev, Some(Token::For | Token::Let)) {
+            (
+                format!("expected a name after {}", prev.map_or(String::new(), |p| p.describe())),
+                "expected a name here".into(),
+                None,
+            )
+        } else if expects_value {
+            let what = match (prev, prev2) {
+                (Some(Token::Colon), Some(Token::Ident(name))) => {
+                    format!("expected a value for `{name}`")
+                }
+                (Some(op @ (Token::Plus | Token::Minus | Token::Star | Token::Slash)), _) => {
+                    format!("expected a value after `{}`", op.text())
+                }
+                (Some(Token::Eq), _) => "expected a value after `=`".to_string(),
+                _ => "expected a value".to_string(),
+            };
+            (what, format!("found {found_text}"), None)
+        } else if has("}") && has("Name") {
+            let help = match found {
+                Found::Token(Token::Ident(_) | Token::Number(_)) => {
+                    Some("properties are written `name: value`".to_string())
+                }
+                _ => None,
+            };
+            (
+                "expected a property or `}`".into(),
+                format!("found {found_text}"),
+                help,
+            )
+        } else if has(")") && has(",") {
+            (
+                "expected `,` or `)`".into(),
+                format!("found {found_text}"),
+                None,
+            )
+        } else if has("sphere") && has("let") {
+            let help = match found {
+                Found::Token(Token::Ident(name)) => {
+                    did_you_mean(name, ITEM_KEYWORDS.iter().copied())
+                }
+                _ => None,
+            }
+            .or_else(|| Some("items begin with `sphere`, `plane`, `light`, `material`, `camera`, `render`, `let` or `for`".into()));
+            (
+                "expected an item".into(),
+                format!("found {found_text}"),
+                help,
+            )
+        } else {
+            (
+                format!("expected {}", expected_words(expected)),
+                format!("found {found_text}"),
+                None,
+            )
+        };
+        Diag::error(code, format!("{message}, found {found_text}"))
+            .with_label(span, label)
+            .with_help_opt(help)
+    }
+}
+
+/// What the parser found where it expected something else.
+#[derive(Clone, Copy)]
+enum Found<'s> {
+    Token(Token<'s>),
+    End,
+}
+
+/// "`)`, `,` or a value", from LALRPOP's quoted terminal names.
+fn expected_words(expected: &[String]) -> String {
+    let mut words: Vec<String> = Vec::new();
+    for name in expected {
+        let word = match name.trim_matches('"') {
+            "Name" => "a name".to_string(),
+            "Num" => "a number".to_string(),
+            "Hex" => "a colour".to_string(),
+            "Invalid" => continue,
+            other => format!("`{}`", other.trim_matches('\\').replace("\\\"", "")),
+        };
+        if !words.contains(&word) {
+            words.push(word);
+        }
+    }
+    match words.len() {
+        0 => "something else".to_string(),
+        1 => words.remove(0),
+        n => format!("{} or {}", words[..n - 1].join(", "), words[n - 1]),
+    }
+}
+
+fn block<'s>(kind: BlockKind, keyword: Span, props: Vec<Option<Property<'s>>>) -> Block<'s> {
+    let had_errors = props.iter().any(Option::is_none);
+    Block {
+        kind,
+        keyword,
+        properties: props.into_iter().flatten().collect(),
+        had_errors,
+    }
+}
