@@ -261,6 +261,16 @@ impl Diagnostics {
         }
     }
 
+    /// Adds the diagnostics of a later stage (check after parse), keeping the caps.
+    pub fn absorb(&mut self, later: Diagnostics) {
+        let (errors, warnings) = later.dropped();
+        for diag in later.syntax.into_iter().chain(later.semantic).chain(later.warnings) {
+            self.push(diag);
+        }
+        self.dropped_errors += errors;
+        self.dropped_warnings += warnings;
+    }
+
     /// Whether any error (kept or dropped) was found.
     pub fn has_errors(&self) -> bool {
         self.error_count() > 0

@@ -4,7 +4,62 @@
 //! `syntax` (lexer, grammar glue, AST) → `check` (evaluation, typing, diagnostics) →
 //! `lower` (the checked program to a [`scene::Scene`]) → `render` → `cli`.
 
+pub mod check;
+pub mod cli;
 pub mod diag;
+pub mod lower;
 pub mod scene;
 pub mod source;
 pub mod syntax;
+
+use check::{Checker, Limits};
+use diag::{DEFAULT_CAP, Diagnostics};
+use scene::Scene;
+use source::Source;
+
+/// Options of the front end.
+#[derive(Clone, Copy, Debug)]
+pub struct CompileOptions {
+    /// Loop limits.
+    pub limits: Limits,
+    /// Most errors (and, separately, warnings) kept.
+    pub cap: usize,
+}
+
+impl Default for CompileOptions {
+    fn default() -> Self {
+        CompileOptions {
+            limits: Limits::default(),
+            cap: DEFAULT_CAP,
+        }
+    }
+}
+
+/// The result of the front end: the scene if there were no errors, and every diagnostic.
+#[derive(Debug)]
+pub struct Compiled {
+    /// `Some` exactly when no error was found.
+    pub scene: Option<Scene>,
+    /// Syntax errors, check errors, then warnings.
+    pub diagnostics: Diagnostics,
+}
+
+/// Runs the whole front end: lex, parse, check and lower, one top-level item at a time.
+pub fn compile(source: &Source, options: &CompileOptions) -> Compiled {
+    let mut diagnostics = Diagnostics::with_cap(options.cap);
+    let mut checker = Checker::new(options.limits, options.cap);
+    syntax::parse_items(source.text(), &mut diagnostics, |items| {
+        checker.check_items(&items)
+    });
+    let (checked, check_diags) = checker.finish(diagnostics.has_syntax_errors());
+    diagnostics.absorb(check_diags);
+    let scene = (!diagnostics.has_errors()).then(|| lower::lower(checked));
+    Compiled { scene, diagnostics }
+}
+
+/// Compiles text (for tests and tools): the source is named `name`.
+pub fn compile_str(name: &str, text: &str) -> (Source, Compiled) {
+    let source = Source::new(name, text);
+    let compiled = compile(&source, &CompileOptions::default());
+    (source, compiled)
+}

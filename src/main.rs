@@ -1,3 +1,5 @@
-//! The `rayq` command: a thin shell over the library.
+//! The `rayq` command: a thin shell over the library's `cli` module.
 
-fn main() {}
+fn main() -> std::process::ExitCode {
+    rayq::cli::main()
+}

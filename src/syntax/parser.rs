@@ -28,7 +28,7 @@ lalrpop_util::lalrpop_mod!(
 pub fn parse(source: &str) -> (Vec<Item<'_>>, Vec<Diag>) {
     let mut diags = Diagnostics::with_cap(usize::MAX);
     let mut items = Vec::new();
-    parse_items(source, &mut diags, |chunk, _| items.extend(chunk));
+    parse_items(source, &mut diags, |chunk| items.extend(chunk));
     (items, diags.into_vec())
 }
 
@@ -37,7 +37,7 @@ pub fn parse(source: &str) -> (Vec<Item<'_>>, Vec<Diag>) {
 pub fn parse_items<'s>(
     source: &'s str,
     diags: &mut Diagnostics,
-    mut each: impl FnMut(Vec<Item<'s>>, &mut Diagnostics),
+    mut each: impl FnMut(Vec<Item<'s>>),
 ) {
     let recent = Rc::new(RefCell::new(Recent::default()));
     let mut splitter = Splitter::new(source, recent.clone());
@@ -47,9 +47,11 @@ pub fn parse_items<'s>(
         diags: Vec::new(),
         recent,
         deep_reported: false,
+        error_block: None,
     };
     while splitter.start_chunk() {
         ctx.deep_reported = false;
+        ctx.error_block = None;
         let result = parser.parse(&mut ctx, ChunkTokens(&mut splitter));
         let items = match result {
             Ok(items) => items,
@@ -66,7 +68,7 @@ pub fn parse_items<'s>(
             diags.syntax(diag);
         }
         if !items.is_empty() {
-            each(items, diags);
+            each(items);
         }
     }
 }
@@ -76,6 +78,10 @@ pub fn parse_items<'s>(
 #[derive(Default)]
 struct Recent<'s> {
     ring: VecDeque<Spanned<'s>>,
+    /// For each token in `ring`, where its innermost enclosing `{` starts (`u32::MAX`: none).
+    blocks: VecDeque<u32>,
+    /// The innermost open `{` now.
+    block: u32,
     /// The token after the end of the current item, if the item was cut before it.
     next: Option<Spanned<'s>>,
 }
@@ -83,11 +89,23 @@ struct Recent<'s> {
 const RECENT: usize = 8;
 
 impl<'s> Recent<'s> {
-    fn push(&mut self, token: Spanned<'s>) {
+    fn push(&mut self, token: Spanned<'s>, block: u32) {
         if self.ring.len() == RECENT {
             self.ring.pop_front();
+            self.blocks.pop_front();
         }
         self.ring.push_back(token);
+        self.blocks.push_back(block);
+    }
+
+    /// The block a token (by its start) was read in.
+    fn block_of(&self, start: usize) -> u32 {
+        self.ring
+            .iter()
+            .zip(&self.blocks)
+            .rev()
+            .find(|((s, _, _), _)| *s == start)
+            .map_or(self.block, |(_, b)| *b)
     }
 
     /// The tokens that end at or before `offset`, nearest first.
@@ -170,11 +188,18 @@ impl<'s> Splitter<'s> {
 
     /// The next token of the current item, or `None` where the item ends.
     fn next_token(&mut self) -> Option<Spanned<'s>> {
+        let block = self.innermost();
         let token = self.next_token_inner();
+        let mut recent = self.recent.borrow_mut();
         if let Some(token) = token {
-            self.recent.borrow_mut().push(token);
+            recent.push(token, block);
         }
+        recent.block = self.innermost();
         token
+    }
+
+    fn innermost(&self) -> u32 {
+        self.open.last().map_or(u32::MAX, |(_, span)| span.start)
     }
 
     fn next_token_inner(&mut self) -> Option<Spanned<'s>> {
@@ -353,6 +378,9 @@ pub struct Ctx<'s> {
     recent: Rc<RefCell<Recent<'s>>>,
     /// Only the first too-deep expression of an item is reported.
     deep_reported: bool,
+    /// The block of the last syntax error reported: later errors in the same block are
+    /// usually the parser's recovery stumbling over the rest of the same mistake.
+    error_block: Option<u32>,
 }
 
 type Recovery<'s> = ErrorRecovery<usize, Token<'s>, Infallible>;
@@ -520,6 +548,19 @@ impl<'s> Ctx<'s> {
 
     /// Words a parse error for people.
     fn report(&mut self, error: ParseError<usize, Token<'s>, Infallible>) {
+        let at = match &error {
+            ParseError::UnrecognizedToken { token, .. } | ParseError::ExtraToken { token } => {
+                Some(token.0)
+            }
+            _ => None,
+        };
+        let block = {
+            let recent = self.recent.borrow();
+            at.map_or(recent.block, |start| recent.block_of(start))
+        };
+        if self.error_block.replace(block) == Some(block) {
+            return;
+        }
         let diag = match error {
             ParseError::UnrecognizedToken {
                 token: (start, token, end),

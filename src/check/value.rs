@@ -1,0 +1,100 @@
+//! Values and types of the scene language.
+
+use glam::DVec3;
+
+/// An evaluated value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    /// A finite number.
+    Number(f64),
+    /// A 3-vector of finite numbers.
+    Vector(DVec3),
+    /// An RGB colour.
+    Color(DVec3),
+    /// `true` or `false`.
+    Bool(bool),
+    /// `auto`
+    Auto,
+    /// A name that is not a variable: a material reference, resolved when the file is done
+    /// (materials may be declared after their use). The number is the name's id.
+    Name(u32),
+}
+
+/// A type, for messages and property schemas.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Type {
+    /// Any number.
+    Number,
+    /// A whole number.
+    Integer,
+    /// `(x, y, z)`
+    Vector,
+    /// `rgb(...)` or `#rrggbb`
+    Color,
+    /// `true`/`false`
+    Bool,
+    /// A material name.
+    Material,
+    /// A number or `auto`.
+    NumberOrAuto,
+}
+
+impl Type {
+    /// "a number", "a vector", ...
+    pub fn describe(self) -> &'static str {
+        match self {
+            Type::Number => "a number",
+            Type::Integer => "a whole number",
+            Type::Vector => "a vector",
+            Type::Color => "a color",
+            Type::Bool => "a boolean",
+            Type::Material => "a material",
+            Type::NumberOrAuto => "a number or `auto`",
+        }
+    }
+}
+
+impl Value {
+    /// "a number", "a vector", ... for "expected X, found Y".
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Value::Number(_) => "a number",
+            Value::Vector(_) => "a vector",
+            Value::Color(_) => "a color",
+            Value::Bool(_) => "a boolean",
+            Value::Auto => "`auto`",
+            Value::Name(_) => "a material",
+        }
+    }
+}
+
+/// Formats a number for a message: short, and in exponent form when very large or small.
+pub fn fmt_num(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && !(1e-4..1e15).contains(&a) {
+        format!("{x:e}")
+    } else {
+        // Round-trip shortest form; trim "-0".
+        let s = format!("{x}");
+        if s == "-0" { "0".to_string() } else { s }
+    }
+}
+
+/// Formats a vector `(x, y, z)` for a message.
+pub fn fmt_vec(v: DVec3) -> String {
+    format!("({}, {}, {})", fmt_num(v.x), fmt_num(v.y), fmt_num(v.z))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_read_well() {
+        assert_eq!(fmt_num(0.1), "0.1");
+        assert_eq!(fmt_num(-3.0), "-3");
+        assert_eq!(fmt_num(1e20), "1e20");
+        assert_eq!(fmt_num(2.5e-7), "2.5e-7");
+        assert_eq!(fmt_num(-0.0), "0");
+    }
+}

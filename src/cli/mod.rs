@@ -1,0 +1,169 @@
+//! The command line: argument parsing in one place, printing and exit codes in one place.
+//! Everything runs against injected streams, so tests drive it without a process.
+
+mod check;
+
+use std::ffi::OsString;
+use std::io::{IsTerminal, Read, Write};
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use crate::diag::{Diag, Style};
+use crate::source::{MAX_SOURCE_BYTES, Source};
+
+/// Exit status: the scene (or every scene) is fine.
+pub const EXIT_OK: u8 = 0;
+/// Exit status: a scene has errors.
+pub const EXIT_SCENE_ERRORS: u8 = 1;
+/// Exit status: bad usage or an I/O error.
+pub const EXIT_USAGE: u8 = 2;
+
+/// rayq: a scene-description language and a ray-queue raytracer.
+#[derive(Parser, Debug)]
+#[command(name = "rayq", version, about, propagate_version = true)]
+pub struct Args {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Check scene files and print every problem found.
+    Check(CheckArgs),
+}
+
+/// `rayq check`
+#[derive(clap::Args, Debug)]
+pub struct CheckArgs {
+    /// Scene files to check (`-` reads standard input).
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// How to print diagnostics.
+    #[arg(long, value_enum, default_value_t = Format::Human)]
+    format: Format,
+    /// Print what the front end produced, for debugging loops and lets.
+    #[arg(long, value_enum)]
+    dump: Option<Dump>,
+    #[command(flatten)]
+    front: FrontArgs,
+}
+
+/// Front-end options shared by every command that reads a scene.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct FrontArgs {
+    /// Most objects that loops may generate.
+    #[arg(long, default_value_t = 10_000_000)]
+    max_objects: u64,
+    /// Most errors (and warnings) printed.
+    #[arg(long, default_value_t = crate::diag::DEFAULT_CAP)]
+    max_diagnostics: usize,
+}
+
+impl FrontArgs {
+    fn options(&self) -> crate::CompileOptions {
+        let mut options = crate::CompileOptions::default();
+        options.limits.max_objects = self.max_objects;
+        options.limits.max_iterations = self.max_objects.saturating_mul(10);
+        options.cap = self.max_diagnostics.max(1);
+        options
+    }
+}
+
+/// How `check` prints diagnostics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Format {
+    /// miette's graphical report, on standard error.
+    Human,
+    /// One JSON object per diagnostic per line, on standard output.
+    Json,
+}
+
+/// What `check --dump` prints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Dump {
+    /// The lowered scene.
+    Scene,
+    /// The syntax tree.
+    Ast,
+}
+
+/// The process's streams, injectable for tests.
+pub struct Io<'a> {
+    /// Standard input.
+    pub stdin: &'a mut dyn Read,
+    /// Standard output.
+    pub stdout: &'a mut dyn Write,
+    /// Standard error.
+    pub stderr: &'a mut dyn Write,
+    /// How to draw diagnostics on standard error.
+    pub style: Style,
+}
+
+/// Runs `rayq` with the real process streams.
+pub fn main() -> std::process::ExitCode {
+    let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    let mut stdin = std::io::stdin().lock();
+    let mut stdout = std::io::stdout().lock();
+    let mut stderr = std::io::stderr().lock();
+    let mut io = Io {
+        stdin: &mut stdin,
+        stdout: &mut stdout,
+        stderr: &mut stderr,
+        style: if color { Style::Color } else { Style::Plain },
+    };
+    std::process::ExitCode::from(run(std::env::args_os(), &mut io))
+}
+
+/// Runs `rayq` with these arguments (the first is the program name); returns the exit status.
+pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io<'_>) -> u8 {
+    let args = match Args::try_parse_from(args) {
+        Ok(args) => args,
+        Err(err) => {
+            let text = if io.style == Style::Color {
+                err.render().ansi().to_string()
+            } else {
+                err.render().to_string()
+            };
+            let status = if err.use_stderr() { EXIT_USAGE } else { EXIT_OK };
+            let out: &mut dyn Write = if err.use_stderr() { io.stderr } else { io.stdout };
+            let _ = write!(out, "{text}");
+            return status;
+        }
+    };
+    match args.command {
+        Command::Check(args) => check::run(&args, io),
+    }
+}
+
+/// Reads a scene file (or standard input for `-`), refusing files over the size limit before
+/// reading them.
+fn read_source(path: &Path, io: &mut Io<'_>) -> Result<Source, String> {
+    let limit = MAX_SOURCE_BYTES as u64;
+    if path == Path::new("-") {
+        let mut bytes = Vec::new();
+        io.stdin
+            .take(limit + 1)
+            .read_to_end(&mut bytes)
+            .map_err(|e| format!("cannot read standard input: {e}"))?;
+        return Source::from_bytes("<stdin>", bytes).map_err(|d| d.message);
+    }
+    let name = path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read `{name}`: {e}"))?;
+    let size = file.metadata().map(|m| m.len()).unwrap_or(0);
+    if size > limit {
+        return Err(format!(
+            "`{name}` is {size} bytes; the limit is {limit} bytes"
+        ));
+    }
+    let mut bytes = Vec::with_capacity(size as usize);
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read `{name}`: {e}"))?;
+    Source::from_bytes(name, bytes).map_err(|d: Diag| d.message)
+}
+
+/// Prints an I/O or usage problem.
+fn io_error(io: &mut Io<'_>, message: &str) {
+    let _ = writeln!(io.stderr, "error: {message}");
+}

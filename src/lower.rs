@@ -1,0 +1,58 @@
+//! Lowering: the checked program to a render-ready [`Scene`]. Resolves material names to
+//! indices, fills in the default camera and settings, and drops every name and span.
+//!
+//! Lowering cannot fail: `check` has already rejected everything that would make the scene
+//! invalid, so this is only a change of representation.
+
+use crate::check::Checked;
+use crate::scene::{Camera, Material, Plane, Scene, Sphere};
+
+/// Builds the scene from a program that checked without errors.
+pub fn lower(checked: Checked<'_>) -> Scene {
+    let mut materials: Vec<Material> = checked
+        .materials
+        .into_iter()
+        .map(|m| m.material)
+        .collect();
+    // Objects that name no material get OpenGL's default one, appended only if needed.
+    let mut default_index = None;
+    let names = checked.names;
+    let mut resolve = |id: Option<u32>| -> u32 {
+        match id.and_then(|id| names.get(id as usize)).and_then(|n| n.material) {
+            Some(index) => index,
+            None => *default_index.get_or_insert_with(|| {
+                materials.push(Material::default());
+                (materials.len() - 1) as u32
+            }),
+        }
+    };
+    let spheres = checked
+        .spheres
+        .into_iter()
+        .map(|s| Sphere {
+            center: s.center,
+            radius: s.radius,
+            material: resolve(s.material),
+        })
+        .collect();
+    let planes = checked
+        .planes
+        .into_iter()
+        .map(|p| Plane {
+            normal: p.normal,
+            offset: p.offset,
+            material: resolve(p.material),
+        })
+        .collect();
+    Scene {
+        settings: checked.settings.unwrap_or_default(),
+        camera: checked
+            .camera
+            .map(|(camera, _)| camera)
+            .unwrap_or_else(Camera::default),
+        materials,
+        spheres,
+        planes,
+        lights: checked.lights.into_iter().map(|(light, _)| light).collect(),
+    }
+}

@@ -1,0 +1,277 @@
+//! The front end on files: bundled scenes check clean; every malformed file in
+//! tests/malformed/ gives the diagnostic its header names, at the line and column it names,
+//! rendered as the snapshot shows.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use rayq::diag::{Code, Severity, Style, render_all_human, render_json};
+use rayq::source::Source;
+use rayq::{CompileOptions, compile};
+
+fn files_in(dir: &str, ext: &str) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == ext))
+        .collect();
+    files.sort();
+    files
+}
+
+fn load(path: &Path) -> Source {
+    let bytes = std::fs::read(path).unwrap();
+    let name = path.file_name().unwrap().to_string_lossy().into_owned();
+    Source::from_bytes(name, bytes).unwrap()
+}
+
+#[test]
+fn bundled_scenes_check_clean() {
+    let mut checked = 0;
+    for dir in ["scenes", "scenes/hard"] {
+        if !Path::new(env!("CARGO_MANIFEST_DIR")).join(dir).exists() {
+            continue;
+        }
+        for path in files_in(dir, "scene") {
+            let source = load(&path);
+            let compiled = compile(&source, &CompileOptions::default());
+            let all = render_all_human(&compiled.diagnostics, &source, Style::Plain);
+            assert!(compiled.scene.is_some(), "{}:\n{all}", path.display());
+            assert_eq!(
+                compiled.diagnostics.iter().count(),
+                0,
+                "{} is not clean:\n{all}",
+                path.display()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 2);
+}
+
+/// `// expect: rayq::check::unknown_property 3:12` lines at the top of a malformed file.
+fn expectations(text: &str) -> Vec<(String, usize, usize)> {
+    text.lines()
+        .take_while(|l| l.starts_with("//"))
+        .filter_map(|l| l.strip_prefix("// expect: "))
+        .map(|rest| {
+            let (code, at) = rest.trim().split_once(' ').expect("`CODE LINE:COL`");
+            let (line, col) = at.split_once(':').expect("LINE:COL");
+            (code.to_string(), line.parse().unwrap(), col.parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn malformed_files_give_their_diagnostics() {
+    let files = files_in("tests/malformed", "scene");
+    assert!(files.len() >= 30, "only {} malformed files", files.len());
+    let mut covered = BTreeSet::new();
+    for path in &files {
+        let source = load(path);
+        let expected = expectations(source.text());
+        assert!(!expected.is_empty(), "{}: no `// expect:` line", path.display());
+        let compiled = compile(&source, &CompileOptions::default());
+        let diags: Vec<_> = compiled.diagnostics.iter().collect();
+        for (code, line, col) in &expected {
+            let found = diags.iter().any(|d| {
+                d.code.as_str() == code
+                    && d.primary_span().map(|s| source.line_col(s.start as usize))
+                        == Some((*line, *col))
+            });
+            let all: Vec<String> = diags
+                .iter()
+                .map(|d| {
+                    let at = d.primary_span().map(|s| source.line_col(s.start as usize));
+                    format!("{} at {:?}", d.code, at)
+                })
+                .collect();
+            assert!(found, "{}: no {code} at {line}:{col}; found {all:?}", path.display());
+            covered.insert(code.clone());
+        }
+        // An error file never yields a scene; a warnings-only file still does.
+        let any_error = diags.iter().any(|d| d.severity == Severity::Error);
+        assert_eq!(compiled.scene.is_none(), any_error, "{}", path.display());
+        let rendered = format!(
+            "{}\n---\n{}",
+            source.text().replace('\u{FFFD}', "?"),
+            render_all_human(&compiled.diagnostics, &source, Style::Plain)
+        );
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        insta::with_settings!({
+            snapshot_path => "snapshots/malformed",
+            prepend_module_to_snapshot => false,
+            omit_expression => true,
+        }, {
+            insta::assert_snapshot!(name, rendered);
+        });
+    }
+    // Every code a scene file can produce has a malformed file of its own.
+    let uncoverable = ["rayq::io::file_too_large"];
+    let missing: Vec<&str> = Code::ALL
+        .iter()
+        .map(|c| c.as_str())
+        .filter(|c| !covered.contains(*c) && !uncoverable.contains(c))
+        .collect();
+    assert!(missing.is_empty(), "no malformed file for {missing:?}");
+}
+
+#[test]
+fn json_lines_parse_back() {
+    let text = "sphere { center: (0, 0, 0), raduis: 1 }\nlight pointt { }\n";
+    let source = Source::new("j.scene", text);
+    let compiled = compile(&source, &CompileOptions::default());
+    let lines: Vec<String> = compiled
+        .diagnostics
+        .iter()
+        .map(|d| render_json(d, &source))
+        .collect();
+    assert_eq!(lines.len(), 2);
+    let first = parse_json(&lines[0]);
+    assert_eq!(first.get("file").unwrap(), &Json::Str("j.scene".into()));
+    assert_eq!(first.get("severity").unwrap(), &Json::Str("error".into()));
+    assert_eq!(
+        first.get("code").unwrap(),
+        &Json::Str("rayq::check::unknown_property".into())
+    );
+    assert_eq!(
+        first.get("help").unwrap(),
+        &Json::Str("did you mean `radius`?".into())
+    );
+    let Json::Arr(labels) = first.get("labels").unwrap() else {
+        panic!("labels is not an array")
+    };
+    let Json::Obj(label) = &labels[0] else { panic!() };
+    let field = |k: &str| label.iter().find(|(key, _)| key == k).unwrap().1.clone();
+    // `raduis` starts at byte 28 of line 1, column 29.
+    assert_eq!(field("offset"), Json::Num(28.0));
+    assert_eq!(field("length"), Json::Num(6.0));
+    assert_eq!(field("line"), Json::Num(1.0));
+    assert_eq!(field("column"), Json::Num(29.0));
+    let second = parse_json(&lines[1]);
+    let Json::Arr(labels) = second.get("labels").unwrap() else { panic!() };
+    let Json::Obj(label) = &labels[0] else { panic!() };
+    let line = label.iter().find(|(k, _)| k == "line").unwrap();
+    assert_eq!(line.1, Json::Num(2.0));
+}
+
+/// A small JSON reader, so the test checks the output is JSON by another route than the
+/// code that wrote it.
+#[derive(Clone, Debug, PartialEq)]
+enum Json {
+    Null,
+    Bool(bool),
+    Num(f64),
+    Str(String),
+    Arr(Vec<Json>),
+    Obj(Vec<(String, Json)>),
+}
+
+impl Json {
+    fn get(&self, key: &str) -> Option<&Json> {
+        match self {
+            Json::Obj(fields) => fields.iter().find(|(k, _)| k == key).map(|(_, v)| v),
+            _ => None,
+        }
+    }
+}
+
+fn parse_json(text: &str) -> Json {
+    let mut chars = text.chars().peekable();
+    let value = json_value(&mut chars);
+    assert!(chars.next().is_none(), "trailing text in {text}");
+    value
+}
+
+fn json_value(it: &mut std::iter::Peekable<std::str::Chars<'_>>) -> Json {
+    match it.peek().copied() {
+        Some('{') => {
+            it.next();
+            let mut fields = Vec::new();
+            if it.peek() == Some(&'}') {
+                it.next();
+                return Json::Obj(fields);
+            }
+            loop {
+                let Json::Str(key) = json_value(it) else { panic!("key") };
+                assert_eq!(it.next(), Some(':'));
+                fields.push((key, json_value(it)));
+                match it.next() {
+                    Some(',') => continue,
+                    Some('}') => return Json::Obj(fields),
+                    other => panic!("unexpected {other:?}"),
+                }
+            }
+        }
+        Some('[') => {
+            it.next();
+            let mut items = Vec::new();
+            if it.peek() == Some(&']') {
+                it.next();
+                return Json::Arr(items);
+            }
+            loop {
+                items.push(json_value(it));
+                match it.next() {
+                    Some(',') => continue,
+                    Some(']') => return Json::Arr(items),
+                    other => panic!("unexpected {other:?}"),
+                }
+            }
+        }
+        Some('"') => {
+            it.next();
+            let mut s = String::new();
+            loop {
+                match it.next().expect("unterminated string") {
+                    '"' => return Json::Str(s),
+                    '\\' => match it.next().unwrap() {
+                        'n' => s.push('\n'),
+                        't' => s.push('\t'),
+                        'r' => s.push('\r'),
+                        'u' => {
+                            let hex: String = (0..4).map(|_| it.next().unwrap()).collect();
+                            s.push(char::from_u32(u32::from_str_radix(&hex, 16).unwrap()).unwrap());
+                        }
+                        c => s.push(c),
+                    },
+                    c => {
+                        assert!(c as u32 >= 0x20, "raw control character in string");
+                        s.push(c)
+                    }
+                }
+            }
+        }
+        Some('t') => {
+            for c in "true".chars() {
+                assert_eq!(it.next(), Some(c));
+            }
+            Json::Bool(true)
+        }
+        Some('f') => {
+            for c in "false".chars() {
+                assert_eq!(it.next(), Some(c));
+            }
+            Json::Bool(false)
+        }
+        Some('n') => {
+            for c in "null".chars() {
+                assert_eq!(it.next(), Some(c));
+            }
+            Json::Null
+        }
+        _ => {
+            let mut s = String::new();
+            while let Some(&c) = it.peek() {
+                if c.is_ascii_digit() || c == '-' || c == '.' || c == 'e' || c == '+' {
+                    s.push(c);
+                    it.next();
+                } else {
+                    break;
+                }
+            }
+            Json::Num(s.parse().unwrap_or_else(|_| panic!("bad number {s:?}")))
+        }
+    }
+}

@@ -1,0 +1,152 @@
+//! The `rayq` command line: exit codes, streams and formats, in-process and as a process.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use rayq::cli::{Io, run};
+use rayq::diag::Style;
+
+/// Runs the CLI in-process; returns (status, stdout, stderr).
+fn rayq(args: &[&str], stdin: &str) -> (u8, String, String) {
+    let mut input = stdin.as_bytes();
+    let mut out = Vec::new();
+    let mut err = Vec::new();
+    let mut io = Io {
+        stdin: &mut input,
+        stdout: &mut out,
+        stderr: &mut err,
+        style: Style::Plain,
+    };
+    let mut argv = vec!["rayq"];
+    argv.extend_from_slice(args);
+    let status = run(argv.into_iter().map(Into::into), &mut io);
+    (
+        status,
+        String::from_utf8(out).unwrap(),
+        String::from_utf8(err).unwrap(),
+    )
+}
+
+fn scene(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rayq-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn check_ok_exits_0() {
+    let (status, _, err) = rayq(&["check", &scene("model1.scene"), &scene("model2.scene")], "");
+    assert_eq!(status, 0, "{err}");
+    assert!(err.contains("model1.scene: ok"));
+}
+
+#[test]
+fn check_errors_exit_1() {
+    let (status, _, err) = rayq(&["check", "-"], "sphere { center: (0,0,0) }");
+    assert_eq!(status, 1);
+    assert!(err.contains("rayq::check::missing_property"), "{err}");
+    assert!(err.contains("<stdin>: 1 error"), "{err}");
+}
+
+#[test]
+fn warnings_alone_exit_0() {
+    let (status, _, err) = rayq(&["check", "-"], "sphere { center: (0,0,0), radius: 1 }");
+    assert_eq!(status, 0);
+    assert!(err.contains("rayq::check::no_lights"), "{err}");
+}
+
+#[test]
+fn usage_and_io_errors_exit_2() {
+    assert_eq!(rayq(&["check"], "").0, 2);
+    assert_eq!(rayq(&["frobnicate"], "").0, 2);
+    let (status, _, err) = rayq(&["check", "/nonexistent/x.scene"], "");
+    assert_eq!(status, 2);
+    assert!(err.contains("cannot read"), "{err}");
+}
+
+#[test]
+fn help_exits_0() {
+    let (status, out, _) = rayq(&["--help"], "");
+    assert_eq!(status, 0);
+    assert!(out.contains("check"));
+}
+
+#[test]
+fn json_format_on_stdout() {
+    let (status, out, _) = rayq(&["check", "--format", "json", "-"], "light pont { }\n");
+    assert_eq!(status, 1);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 1, "{out}");
+    assert!(lines[0].starts_with('{') && lines[0].ends_with('}'));
+    assert!(lines[0].contains("\"code\":\"rayq::check::unknown_light_kind\""));
+    assert!(lines[0].contains("\"line\":1,\"column\":7"), "{}", lines[0]);
+}
+
+#[test]
+fn dump_scene_shows_what_loops_made() {
+    let src = "light point { position: (0, 5, 0) }\ncamera { eye: (0,0,-5), look_at: (0,0,0) }\n\
+               for i in 0..3 { sphere { center: (i * 2, 0, 0), radius: 0.5 } }";
+    let (status, out, err) = rayq(&["check", "--dump", "scene", "-"], src);
+    assert_eq!(status, 0, "{err}");
+    assert_eq!(out.matches("sphere center").count(), 3, "{out}");
+    assert!(out.contains("sphere center [4.0, 0.0, 0.0] radius 0.5"), "{out}");
+}
+
+#[test]
+fn error_cap_says_how_many_more() {
+    let src = "sphere { radius: -1, center: (0,0,0) }\n".repeat(60);
+    let (status, _, err) = rayq(&["check", "--max-diagnostics", "5", "-"], &src);
+    assert_eq!(status, 1);
+    assert_eq!(err.matches("rayq::check::out_of_range").count(), 5);
+    assert!(err.contains("55 more errors not shown"), "{err}");
+}
+
+#[test]
+fn too_large_file_is_refused_before_reading() {
+    let dir = temp_dir("large");
+    let path = dir.join("huge.scene");
+    let file = std::fs::File::create(&path).unwrap();
+    // Sparse: takes no disk space.
+    file.set_len((1u64 << 30) + 1).unwrap();
+    let (status, _, err) = rayq(&["check", &path.display().to_string()], "");
+    assert_eq!(status, 2);
+    assert!(err.contains("the limit is"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn invalid_utf8_is_a_diagnostic() {
+    let dir = temp_dir("utf8");
+    let path = dir.join("bad.scene");
+    std::fs::write(&path, b"let x = 1;\nlet y = \xff\xfe;\n").unwrap();
+    let (status, _, err) = rayq(&["check", &path.display().to_string()], "");
+    assert_eq!(status, 1);
+    assert!(err.contains("rayq::parse::invalid_utf8"), "{err}");
+    assert!(err.contains("bad.scene:2:9"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_binary_uses_the_same_exit_codes() {
+    let exe = env!("CARGO_BIN_EXE_rayq");
+    let ok = Command::new(exe).args(["check", &scene("model1.scene")]).output().unwrap();
+    assert_eq!(ok.status.code(), Some(0));
+    let bad = Command::new(exe)
+        .args(["check", "-"])
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap();
+    // An empty scene is fine: nothing to complain about.
+    assert_eq!(bad.status.code(), Some(0));
+    let usage = Command::new(exe).arg("--bogus").output().unwrap();
+    assert_eq!(usage.status.code(), Some(2));
+}

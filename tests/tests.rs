@@ -1,0 +1,5 @@
+//! Integration tests, by capability, as modules of one test binary so it compiles once.
+
+mod check;
+mod cli;
+mod parse;
