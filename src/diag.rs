@@ -264,7 +264,12 @@ impl Diagnostics {
     /// Adds the diagnostics of a later stage (check after parse), keeping the caps.
     pub fn absorb(&mut self, later: Diagnostics) {
         let (errors, warnings) = later.dropped();
-        for diag in later.syntax.into_iter().chain(later.semantic).chain(later.warnings) {
+        for diag in later
+            .syntax
+            .into_iter()
+            .chain(later.semantic)
+            .chain(later.warnings)
+        {
             self.push(diag);
         }
         self.dropped_errors += errors;
@@ -421,17 +426,11 @@ pub fn render_all_human(diags: &Diagnostics, source: &Source, style: Style) -> S
 
 /// "N more errors and M more warnings".
 pub fn more_line(errors: usize, warnings: usize) -> String {
-    let part = |n: usize, what: &str| {
-        format!("{n} more {what}{}", if n == 1 { "" } else { "s" })
-    };
+    let part = |n: usize, what: &str| format!("{n} more {what}{}", if n == 1 { "" } else { "s" });
     match (errors, warnings) {
         (0, w) => format!("{} not shown", part(w, "warning")),
         (e, 0) => format!("{} not shown", part(e, "error")),
-        (e, w) => format!(
-            "{} and {} not shown",
-            part(e, "error"),
-            part(w, "warning")
-        ),
+        (e, w) => format!("{} and {} not shown", part(e, "error"), part(w, "warning")),
     }
 }
 
@@ -502,7 +501,10 @@ fn json_string(out: &mut String, value: &str) {
 }
 
 /// "did you mean `radius`?" — the closest candidate by Jaro-Winkler similarity, if close enough.
-pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+pub fn did_you_mean<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<String> {
     closest(name, candidates).map(|best| format!("did you mean `{best}`?"))
 }
 

@@ -5,20 +5,19 @@
 //! invalid, so this is only a change of representation.
 
 use crate::check::Checked;
-use crate::scene::{Camera, Material, Plane, Scene, Sphere};
+use crate::scene::{Material, Plane, Scene, Sphere};
 
 /// Builds the scene from a program that checked without errors.
 pub fn lower(checked: Checked<'_>) -> Scene {
-    let mut materials: Vec<Material> = checked
-        .materials
-        .into_iter()
-        .map(|m| m.material)
-        .collect();
+    let mut materials: Vec<Material> = checked.materials.into_iter().map(|m| m.material).collect();
     // Objects that name no material get OpenGL's default one, appended only if needed.
     let mut default_index = None;
     let names = checked.names;
     let mut resolve = |id: Option<u32>| -> u32 {
-        match id.and_then(|id| names.get(id as usize)).and_then(|n| n.material) {
+        match id
+            .and_then(|id| names.get(id as usize))
+            .and_then(|n| n.material)
+        {
             Some(index) => index,
             None => *default_index.get_or_insert_with(|| {
                 materials.push(Material::default());
@@ -46,10 +45,7 @@ pub fn lower(checked: Checked<'_>) -> Scene {
         .collect();
     Scene {
         settings: checked.settings.unwrap_or_default(),
-        camera: checked
-            .camera
-            .map(|(camera, _)| camera)
-            .unwrap_or_else(Camera::default),
+        camera: checked.camera.map(|(camera, _)| camera).unwrap_or_default(),
         materials,
         spheres,
         planes,

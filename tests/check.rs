@@ -58,7 +58,11 @@ fn expectations(text: &str) -> Vec<(String, usize, usize)> {
         .map(|rest| {
             let (code, at) = rest.trim().split_once(' ').expect("`CODE LINE:COL`");
             let (line, col) = at.split_once(':').expect("LINE:COL");
-            (code.to_string(), line.parse().unwrap(), col.parse().unwrap())
+            (
+                code.to_string(),
+                line.parse().unwrap(),
+                col.parse().unwrap(),
+            )
         })
         .collect()
 }
@@ -71,7 +75,11 @@ fn malformed_files_give_their_diagnostics() {
     for path in &files {
         let source = load(path);
         let expected = expectations(source.text());
-        assert!(!expected.is_empty(), "{}: no `// expect:` line", path.display());
+        assert!(
+            !expected.is_empty(),
+            "{}: no `// expect:` line",
+            path.display()
+        );
         let compiled = compile(&source, &CompileOptions::default());
         let diags: Vec<_> = compiled.diagnostics.iter().collect();
         for (code, line, col) in &expected {
@@ -87,7 +95,11 @@ fn malformed_files_give_their_diagnostics() {
                     format!("{} at {:?}", d.code, at)
                 })
                 .collect();
-            assert!(found, "{}: no {code} at {line}:{col}; found {all:?}", path.display());
+            assert!(
+                found,
+                "{}: no {code} at {line}:{col}; found {all:?}",
+                path.display()
+            );
             covered.insert(code.clone());
         }
         // An error file never yields a scene; a warnings-only file still does.
@@ -142,7 +154,9 @@ fn json_lines_parse_back() {
     let Json::Arr(labels) = first.get("labels").unwrap() else {
         panic!("labels is not an array")
     };
-    let Json::Obj(label) = &labels[0] else { panic!() };
+    let Json::Obj(label) = &labels[0] else {
+        panic!()
+    };
     let field = |k: &str| label.iter().find(|(key, _)| key == k).unwrap().1.clone();
     // `raduis` starts at byte 28 of line 1, column 29.
     assert_eq!(field("offset"), Json::Num(28.0));
@@ -150,8 +164,12 @@ fn json_lines_parse_back() {
     assert_eq!(field("line"), Json::Num(1.0));
     assert_eq!(field("column"), Json::Num(29.0));
     let second = parse_json(&lines[1]);
-    let Json::Arr(labels) = second.get("labels").unwrap() else { panic!() };
-    let Json::Obj(label) = &labels[0] else { panic!() };
+    let Json::Arr(labels) = second.get("labels").unwrap() else {
+        panic!()
+    };
+    let Json::Obj(label) = &labels[0] else {
+        panic!()
+    };
     let line = label.iter().find(|(k, _)| k == "line").unwrap();
     assert_eq!(line.1, Json::Num(2.0));
 }
@@ -194,7 +212,9 @@ fn json_value(it: &mut std::iter::Peekable<std::str::Chars<'_>>) -> Json {
                 return Json::Obj(fields);
             }
             loop {
-                let Json::Str(key) = json_value(it) else { panic!("key") };
+                let Json::Str(key) = json_value(it) else {
+                    panic!("key")
+                };
                 assert_eq!(it.next(), Some(':'));
                 fields.push((key, json_value(it)));
                 match it.next() {

@@ -44,7 +44,10 @@ fn temp_dir(tag: &str) -> PathBuf {
 
 #[test]
 fn check_ok_exits_0() {
-    let (status, _, err) = rayq(&["check", &scene("model1.scene"), &scene("model2.scene")], "");
+    let (status, _, err) = rayq(
+        &["check", &scene("model1.scene"), &scene("model2.scene")],
+        "",
+    );
     assert_eq!(status, 0, "{err}");
     assert!(err.contains("model1.scene: ok"));
 }
@@ -98,7 +101,10 @@ fn dump_scene_shows_what_loops_made() {
     let (status, out, err) = rayq(&["check", "--dump", "scene", "-"], src);
     assert_eq!(status, 0, "{err}");
     assert_eq!(out.matches("sphere center").count(), 3, "{out}");
-    assert!(out.contains("sphere center [4.0, 0.0, 0.0] radius 0.5"), "{out}");
+    assert!(
+        out.contains("sphere center [4.0, 0.0, 0.0] radius 0.5"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -138,7 +144,10 @@ fn invalid_utf8_is_a_diagnostic() {
 #[test]
 fn the_binary_uses_the_same_exit_codes() {
     let exe = env!("CARGO_BIN_EXE_rayq");
-    let ok = Command::new(exe).args(["check", &scene("model1.scene")]).output().unwrap();
+    let ok = Command::new(exe)
+        .args(["check", &scene("model1.scene")])
+        .output()
+        .unwrap();
     assert_eq!(ok.status.code(), Some(0));
     let bad = Command::new(exe)
         .args(["check", "-"])

@@ -17,12 +17,17 @@ fn codes(src: &str) -> Vec<Code> {
 #[test]
 fn blocks_with_and_without_commas() {
     let parsed = items("sphere { center: (0, 1, 2) radius: 1, material: glass, }");
-    let ItemKind::Block(block) = &parsed[0].kind else { panic!() };
+    let ItemKind::Block(block) = &parsed[0].kind else {
+        panic!()
+    };
     assert_eq!(block.kind, BlockKind::Sphere);
     let names: Vec<&str> = block.properties.iter().map(|p| p.name.name).collect();
     assert_eq!(names, ["center", "radius", "material"]);
     assert!(matches!(block.properties[0].value.kind, ExprKind::Tuple(ref v) if v.len() == 3));
-    assert!(matches!(block.properties[2].value.kind, ExprKind::Name("glass")));
+    assert!(matches!(
+        block.properties[2].value.kind,
+        ExprKind::Name("glass")
+    ));
 }
 
 #[test]
@@ -40,7 +45,9 @@ fn every_item_keyword() {
     assert!(matches!(&parsed[4].kind, ItemKind::Block(b) if b.kind == BlockKind::Plane));
     assert!(matches!(&parsed[5].kind, ItemKind::Block(b) if b.kind == BlockKind::Sphere));
     assert!(matches!(&parsed[6].kind, ItemKind::Let { name, .. } if name.name == "r"));
-    let ItemKind::For(f) = &parsed[7].kind else { panic!() };
+    let ItemKind::For(f) = &parsed[7].kind else {
+        panic!()
+    };
     assert_eq!(f.var.name, "i");
     assert_eq!(f.body.len(), 1);
 }
@@ -48,12 +55,20 @@ fn every_item_keyword() {
 #[test]
 fn precedence_and_associativity() {
     let parsed = items("let x = 1 - 2 - 3 * -4 / 5;");
-    let ItemKind::Let { value, .. } = &parsed[0].kind else { panic!() };
+    let ItemKind::Let { value, .. } = &parsed[0].kind else {
+        panic!()
+    };
     // ((1 - 2) - ((3 * -4) / 5))
-    let ExprKind::Binary(BinOp::Sub, ops) = &value.kind else { panic!() };
-    assert!(matches!(&ops[0].kind, ExprKind::Binary(BinOp::Sub, _)));
-    let ExprKind::Binary(BinOp::Div, div) = &ops[1].kind else { panic!() };
-    let ExprKind::Binary(BinOp::Mul, mul) = &div[0].kind else { panic!() };
+    let ExprKind::Binary(BinOp::Sub, _, ops) = &value.kind else {
+        panic!()
+    };
+    assert!(matches!(&ops[0].kind, ExprKind::Binary(BinOp::Sub, _, _)));
+    let ExprKind::Binary(BinOp::Div, _, div) = &ops[1].kind else {
+        panic!()
+    };
+    let ExprKind::Binary(BinOp::Mul, _, mul) = &div[0].kind else {
+        panic!()
+    };
     assert!(matches!(&mul[1].kind, ExprKind::Neg(_)));
 }
 
@@ -69,16 +84,26 @@ fn calls_parens_literals() {
 fn spans_are_byte_ranges() {
     let src = "let abc = 12.5;";
     let parsed = items(src);
-    let ItemKind::Let { name, value } = &parsed[0].kind else { panic!() };
-    assert_eq!(&src[name.span.start as usize..name.span.end as usize], "abc");
-    assert_eq!(&src[value.span.start as usize..value.span.end as usize], "12.5");
+    let ItemKind::Let { name, value } = &parsed[0].kind else {
+        panic!()
+    };
+    assert_eq!(
+        &src[name.span.start as usize..name.span.end as usize],
+        "abc"
+    );
+    assert_eq!(
+        &src[value.span.start as usize..value.span.end as usize],
+        "12.5"
+    );
     assert_eq!(parsed[0].span.len(), src.len());
 }
 
 #[test]
 fn material_is_also_a_property_name() {
     let parsed = items("sphere { material: m, center: (0,0,0), radius: 1 }");
-    let ItemKind::Block(b) = &parsed[0].kind else { panic!() };
+    let ItemKind::Block(b) = &parsed[0].kind else {
+        panic!()
+    };
     assert_eq!(b.properties[0].name.name, "material");
 }
 
@@ -94,14 +119,22 @@ fn recovers_at_the_next_item_keyword() {
 fn unclosed_block_is_closed_at_the_next_item() {
     let src = "sphere { center: (0,0,0), radius: 1\nsphere { center: (1,0,0), radius: 1 }";
     let (parsed, diags) = parse(src);
-    assert_eq!(diags.iter().map(|d| d.code).collect::<Vec<_>>(), [Code::UnclosedBlock]);
+    assert_eq!(
+        diags.iter().map(|d| d.code).collect::<Vec<_>>(),
+        [Code::UnclosedBlock]
+    );
     // Both spheres survive, with their properties.
     assert_eq!(parsed.len(), 2);
-    let ItemKind::Block(b) = &parsed[0].kind else { panic!() };
+    let ItemKind::Block(b) = &parsed[0].kind else {
+        panic!()
+    };
     assert_eq!(b.properties.len(), 2);
     // Primary label on the `{`, secondary on the next `sphere`.
     assert_eq!(diags[0].labels[0].span.start, 7);
-    assert_eq!(diags[0].labels[1].span.start as usize, src.rfind("sphere").unwrap());
+    assert_eq!(
+        diags[0].labels[1].span.start as usize,
+        src.rfind("sphere").unwrap()
+    );
 }
 
 #[test]

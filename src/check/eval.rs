@@ -11,9 +11,31 @@ use crate::syntax::ast::{BinOp, Expr, ExprKind, Ident};
 
 /// The builtin functions, for did-you-mean and the documentation test.
 pub const FUNCTIONS: &[&str] = &[
-    "rgb", "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "abs", "exp", "ln",
-    "floor", "ceil", "round", "radians", "degrees", "pow", "min", "max", "mix", "dot", "cross",
-    "normalize", "length",
+    "rgb",
+    "sin",
+    "cos",
+    "tan",
+    "asin",
+    "acos",
+    "atan",
+    "atan2",
+    "sqrt",
+    "abs",
+    "exp",
+    "ln",
+    "floor",
+    "ceil",
+    "round",
+    "radians",
+    "degrees",
+    "pow",
+    "min",
+    "max",
+    "mix",
+    "dot",
+    "cross",
+    "normalize",
+    "length",
 ];
 
 /// The builtin constants.
@@ -53,12 +75,12 @@ impl<'s> Checker<'s> {
                     }
                 }
             }
-            ExprKind::Binary(op, operands) => {
+            ExprKind::Binary(op, op_span, operands) => {
                 let [a, b] = &**operands;
                 let va = self.eval_operand(a);
                 let vb = self.eval_operand(b);
                 let (va, vb) = (va?, vb?);
-                let value = self.binary(*op, (va, a.span), (vb, b.span), expr.span)?;
+                let value = self.binary(*op, (va, a.span), (vb, b.span), *op_span)?;
                 self.finite(value, expr.span)
             }
             ExprKind::Call(func, args) => {
@@ -144,6 +166,7 @@ impl<'s> Checker<'s> {
         ok.then_some(Value::Vector(DVec3::from_array(out)))
     }
 
+    /// `span` is the operator's.
     fn binary(&mut self, op: BinOp, (a, sa): Arg, (b, sb): Arg, span: Span) -> Option<Value> {
         use Value::*;
         let value = match (op, a, b) {
@@ -159,11 +182,11 @@ impl<'s> Checker<'s> {
             }
             (BinOp::Mul, Number(x), Color(c)) | (BinOp::Mul, Color(c), Number(x)) => Color(x * c),
             (BinOp::Mul, Color(x), Color(y)) => Color(x * y),
-            (BinOp::Div, _, Number(y)) if y == 0.0 => {
+            (BinOp::Div, _, Number(0.0)) => {
                 self.error(
                     Diag::error(Code::DivisionByZero, "division by zero")
                         .with_label(sb, "this is zero")
-                        .with_label(span, "in this division"),
+                        .with_label(span, "divided here"),
                 );
                 return None;
             }
@@ -193,15 +216,17 @@ impl<'s> Checker<'s> {
                     }
                     _ => None,
                 };
+                let what = if a.describe() == b.describe() {
+                    format!("two {}s", a.describe().trim_start_matches("a "))
+                } else {
+                    format!("{} and {}", a.describe(), b.describe())
+                };
                 self.error(
-                    Diag::error(
-                        Code::TypeMismatch,
-                        format!("cannot {verb} {} and {}", a.describe(), b.describe()),
-                    )
-                    .with_label(span, format!("`{}` is not defined for these", op.symbol()))
-                    .with_label(sa, format!("this is {}", a.describe()))
-                    .with_label(sb, format!("this is {}", b.describe()))
-                    .with_help_opt(help),
+                    Diag::error(Code::TypeMismatch, format!("cannot {verb} {what}"))
+                        .with_label(span, format!("`{}` is not defined for these", op.symbol()))
+                        .with_label(sa, format!("this is {}", a.describe()))
+                        .with_label(sb, format!("this is {}", b.describe()))
+                        .with_help_opt(help),
                 );
                 return None;
             }
@@ -237,12 +262,21 @@ impl<'s> Checker<'s> {
                 [n] => format!("{n} arguments"),
                 _ => "other arguments".to_string(),
             };
+            let help = match name {
+                "rgb" => Some("write `rgb(r, g, b)`, or `rgb(v)` for a grey".to_string()),
+                "mix" => Some("write `mix(a, b, t)`".to_string()),
+                _ => None,
+            };
             self.error(
                 Diag::error(
                     Code::WrongArgumentCount,
                     format!("`{name}` takes {wanted}, found {}", args.len()),
                 )
-                .with_label(span, format!("called with {} here", plural(args.len(), "argument"))),
+                .with_label(
+                    span,
+                    format!("called with {} here", plural(args.len(), "argument")),
+                )
+                .with_help_opt(help),
             );
             return None;
         }
@@ -258,7 +292,11 @@ impl<'s> Checker<'s> {
             ("normalize", [(Vector(v), s)]) => {
                 let len = v.length();
                 if len == 0.0 || !len.is_finite() {
-                    return self.domain(*s, "`normalize` of a zero vector has no direction");
+                    return self.domain(
+                        *s,
+                        "`normalize` of a zero vector has no direction",
+                        "this is (0, 0, 0)",
+                    );
                 }
                 Vector(*v / len)
             }
@@ -274,7 +312,14 @@ impl<'s> Checker<'s> {
                 (Number(a), Number(b)) => Number(a + (b - a) * t),
                 (Vector(a), Vector(b)) => Vector(a.lerp(*b, *t)),
                 (Color(a), Color(b)) => Color(a.lerp(*b, *t)),
-                _ => return self.bad_args(name, args, span, "two values of one kind and a number"),
+                _ => {
+                    return self.bad_args(
+                        name,
+                        func.span,
+                        args,
+                        "two values of one kind and a number",
+                    );
+                }
             },
             ("pow", [(Number(a), _), (Number(b), _)]) => {
                 let r = a.powf(*b);
@@ -282,30 +327,43 @@ impl<'s> Checker<'s> {
                     return self.domain(
                         span,
                         "`pow` of a negative number to a fractional power is not a real number",
+                        &format!("pow({}, {})", fmt_num(*a), fmt_num(*b)),
                     );
                 }
                 Number(r)
             }
             ("atan2", [(Number(y), _), (Number(x), _)]) => Number(y.atan2(*x)),
-            (_, [(Number(x), s)]) => {
+            (_, [(Number(x), s)]) if !matches!(name, "length" | "normalize" | "rgb" | "abs") => {
                 let x = *x;
                 let r = match name {
                     "sin" => x.sin(),
                     "cos" => x.cos(),
                     "tan" => x.tan(),
                     "asin" | "acos" if !(-1.0..=1.0).contains(&x) => {
-                        return self.domain(*s, &format!("`{name}` needs a value in [-1, 1], found {}", fmt_num(x)));
+                        return self.domain(
+                            *s,
+                            &format!("`{name}` needs a value in [-1, 1], found {}", fmt_num(x)),
+                            &format!("this is {}", fmt_num(x)),
+                        );
                     }
                     "asin" => x.asin(),
                     "acos" => x.acos(),
                     "atan" => x.atan(),
                     "sqrt" if x < 0.0 => {
-                        return self.domain(*s, &format!("`sqrt` of a negative number ({})", fmt_num(x)));
+                        return self.domain(
+                            *s,
+                            &format!("`sqrt` of a negative number ({})", fmt_num(x)),
+                            &format!("this is {}", fmt_num(x)),
+                        );
                     }
                     "sqrt" => x.sqrt(),
                     "exp" => x.exp(),
                     "ln" if x <= 0.0 => {
-                        return self.domain(*s, &format!("`ln` needs a positive number, found {}", fmt_num(x)));
+                        return self.domain(
+                            *s,
+                            &format!("`ln` needs a positive number, found {}", fmt_num(x)),
+                            &format!("this is {}", fmt_num(x)),
+                        );
                     }
                     "ln" => x.ln(),
                     "floor" => x.floor(),
@@ -313,7 +371,7 @@ impl<'s> Checker<'s> {
                     "round" => x.round(),
                     "radians" => x.to_radians(),
                     "degrees" => x.to_degrees(),
-                    _ => return self.bad_args(name, args, span, "other arguments"),
+                    _ => return self.bad_args(name, func.span, args, "other arguments"),
                 };
                 Number(r)
             }
@@ -326,19 +384,19 @@ impl<'s> Checker<'s> {
                     "abs" => "a number or a vector",
                     _ => "numbers",
                 };
-                return self.bad_args(name, args, span, wanted);
+                return self.bad_args(name, func.span, args, wanted);
             }
         };
         Some(value)
     }
 
-    fn bad_args(&mut self, name: &str, args: &[Arg], span: Span, wanted: &str) -> Option<Value> {
+    fn bad_args(&mut self, name: &str, func: Span, args: &[Arg], wanted: &str) -> Option<Value> {
         let found: Vec<&str> = args.iter().map(|(v, _)| v.describe()).collect();
         let mut diag = Diag::error(
             Code::TypeMismatch,
             format!("`{name}` takes {wanted}, found {}", found.join(", ")),
         )
-        .with_label(span, "in this call");
+        .with_label(func, format!("`{name}` takes {wanted}"));
         for (value, arg_span) in args {
             diag = diag.with_label(*arg_span, format!("this is {}", value.describe()));
         }
@@ -346,11 +404,8 @@ impl<'s> Checker<'s> {
         None
     }
 
-    fn domain(&mut self, span: Span, message: &str) -> Option<Value> {
-        self.error(
-            Diag::error(Code::NonFinite, message.to_string())
-                .with_label(span, "the result would not be a finite number"),
-        );
+    fn domain(&mut self, span: Span, message: &str, label: &str) -> Option<Value> {
+        self.error(Diag::error(Code::NonFinite, message.to_string()).with_label(span, label));
         None
     }
 

@@ -28,11 +28,11 @@ pub struct Limits {
 }
 
 impl Default for Limits {
-    /// 10 million objects and 100 million iterations (docs/language.md).
+    /// 10 million objects and 10 million loop iterations (docs/language.md).
     fn default() -> Self {
         Limits {
             max_objects: 10_000_000,
-            max_iterations: 100_000_000,
+            max_iterations: 10_000_000,
         }
     }
 }
@@ -88,7 +88,7 @@ pub struct NameInfo<'s> {
 pub struct Checked<'s> {
     /// The `render` block with defaults filled in, if there was one.
     pub settings: Option<RenderSettings>,
-    /// The `camera` block, if there was one.
+    /// The `camera` block, if there was one, with the span of its `eye` value.
     pub camera: Option<(Camera, Span)>,
     /// Declared materials in order.
     pub materials: Vec<CheckedMaterial<'s>>,
@@ -96,7 +96,7 @@ pub struct Checked<'s> {
     pub spheres: Vec<CheckedSphere>,
     /// Planes in order.
     pub planes: Vec<CheckedPlane>,
-    /// Lights in order, with the span of their `light` keyword.
+    /// Lights in order, with the span of their `position` value (or keyword).
     pub lights: Vec<(Light, Span)>,
     /// Interned names: material references and declarations.
     pub names: Vec<NameInfo<'s>>,
@@ -131,6 +131,10 @@ pub struct Checker<'s> {
     loop_stack: Vec<(&'s str, f64)>,
     first_item: Option<Span>,
     render_span: Option<Span>,
+    /// A `light` was written, even if it had errors (so "no lights" stays quiet).
+    saw_light: bool,
+    /// Names offered as did-you-mean: not reported as unused too.
+    suggested: HashSet<&'s str>,
 }
 
 /// One evaluated property: its value and where the property and value are written.
@@ -149,7 +153,10 @@ struct Fields {
 
 impl Fields {
     fn get(&self, name: &str) -> Option<Field> {
-        self.slots.get(schema::slot(self.schema, name)).copied().flatten()
+        self.slots
+            .get(schema::slot(self.schema, name))
+            .copied()
+            .flatten()
     }
 
     fn number(&self, name: &str) -> Option<f64> {
@@ -205,6 +212,8 @@ impl<'s> Checker<'s> {
             loop_stack: Vec::new(),
             first_item: None,
             render_span: None,
+            saw_light: false,
+            suggested: HashSet::new(),
         };
         for (name, value) in eval::CONSTANTS {
             checker.vars.push(Var {
@@ -253,7 +262,11 @@ impl<'s> Checker<'s> {
         if !self.reported.insert((diag.code, span)) {
             return;
         }
-        if !self.loop_stack.is_empty() && diag.severity == crate::diag::Severity::Error {
+        let about_the_loop = matches!(diag.code, Code::MisplacedItem | Code::TooManyObjects);
+        if !self.loop_stack.is_empty()
+            && diag.severity == crate::diag::Severity::Error
+            && !about_the_loop
+        {
             let when: Vec<String> = self
                 .loop_stack
                 .iter()
@@ -300,13 +313,21 @@ impl<'s> Checker<'s> {
         Value::Name(self.intern(name))
     }
 
-    pub(crate) fn suggest_variable(&self, name: &str) -> Option<String> {
-        did_you_mean(name, self.vars.iter().map(|v| v.name))
+    pub(crate) fn suggest_variable(&mut self, name: &str) -> Option<String> {
+        let best = closest(name, self.vars.iter().map(|v| v.name))?;
+        // The user meant it, so it is not unused.
+        if let Some(var) = self.vars.iter_mut().rev().find(|v| v.name == best) {
+            var.used = true;
+        }
+        Some(format!("did you mean `{best}`?"))
     }
 
     fn bind(&mut self, name: Ident<'s>, value: Value, is_loop: bool) {
         let scope_start = *self.scopes.last().unwrap_or(&0);
-        if let Some(earlier) = self.vars[scope_start..].iter().find(|v| v.name == name.name) {
+        if let Some(earlier) = self.vars[scope_start..]
+            .iter()
+            .find(|v| v.name == name.name)
+        {
             let earlier = earlier.span;
             self.error(
                 Diag::error(
@@ -339,6 +360,12 @@ impl<'s> Checker<'s> {
     }
 
     fn pop_scope_warnings(&mut self, start: usize) {
+        let is_unused =
+            |v: &Var<'_>| !v.used && !v.is_loop && !v.name.starts_with('_') && !v.span.is_empty();
+        // The common case, once per loop iteration: nothing to report, nothing to allocate.
+        if !self.vars[start..].iter().any(is_unused) {
+            return;
+        }
         let unused: Vec<(&'s str, Span)> = self.vars[start..]
             .iter()
             .filter(|v| !v.used && !v.is_loop && !v.name.starts_with('_') && !v.span.is_empty())
@@ -373,7 +400,11 @@ impl<'s> Checker<'s> {
                 BlockKind::Material | BlockKind::Light => {}
             },
             ItemKind::Material { name, block } => {
-                if self.allowed_here(block.keyword, "material", top_level) {
+                let allowed = self.allowed_here(block.keyword, "material", top_level);
+                // A misplaced material is still declared (once), so its uses do not also
+                // report it unknown.
+                let id = self.intern(name.name);
+                if allowed || self.out.names[id as usize].material.is_none() {
                     self.material(*name, block);
                 }
             }
@@ -441,10 +472,19 @@ impl<'s> Checker<'s> {
         if self.iterations.saturating_add(count) > self.limits.max_iterations
             || self.objects.saturating_add(would_make) > self.limits.max_objects
         {
-            let (what, limit) = if self.objects.saturating_add(would_make) > self.limits.max_objects {
-                (format!("{} objects", would_make), self.limits.max_objects)
+            let (what, limit) = if self.objects.saturating_add(would_make) > self.limits.max_objects
+            {
+                let total = self.objects.saturating_add(would_make);
+                (
+                    format!("bring the scene to {total} objects"),
+                    self.limits.max_objects,
+                )
             } else {
-                (format!("{} iterations", count), self.limits.max_iterations)
+                let total = self.iterations.saturating_add(count);
+                (
+                    format!("bring the loops to {total} iterations"),
+                    self.limits.max_iterations,
+                )
             };
             self.limit_hit(header, &what, limit);
             return;
@@ -466,11 +506,19 @@ impl<'s> Checker<'s> {
             self.loop_stack.pop();
             self.pop_scope();
             if self.objects > self.limits.max_objects {
-                self.limit_hit(header, "more objects", self.limits.max_objects);
+                self.limit_hit(
+                    header,
+                    "generate more objects than allowed",
+                    self.limits.max_objects,
+                );
                 return;
             }
             if self.iterations > self.limits.max_iterations {
-                self.limit_hit(header, "more iterations", self.limits.max_iterations);
+                self.limit_hit(
+                    header,
+                    "run more iterations than allowed",
+                    self.limits.max_iterations,
+                );
                 return;
             }
         }
@@ -482,7 +530,7 @@ impl<'s> Checker<'s> {
         self.error(
             Diag::error(
                 Code::TooManyObjects,
-                format!("this loop would generate {what}; the limit is {limit}"),
+                format!("this loop would {what}; the limit is {limit}"),
             )
             .with_label(header, "too many")
             .with_help("make the range smaller, or raise the limit with `--max-objects`"),
@@ -522,7 +570,9 @@ impl<'s> Checker<'s> {
                     format!("{what} must be a whole number, found {}", fmt_num(x)),
                 )
                 .with_label(expr.span, "not a whole number")
-                .with_help(format!("write `floor({})` or a whole number", fmt_num(x))),
+                .with_help(
+                    "range bounds are whole numbers: round with `floor(...)` or `round(...)`",
+                ),
             );
             return None;
         }
@@ -610,10 +660,17 @@ impl<'s> Checker<'s> {
                         Code::MissingProperty,
                         format!(
                             "{what} is missing {} {list}",
-                            if missing.len() == 1 { "required property" } else { "required properties" }
+                            if missing.len() == 1 {
+                                "required property"
+                            } else {
+                                "required properties"
+                            }
                         ),
                     )
-                    .with_label(block.keyword, format!("this {} needs {list}", block.kind.keyword()))
+                    .with_label(
+                        block.keyword,
+                        format!("this {} needs {list}", block.kind.keyword()),
+                    )
                     .with_help(format!("add {example}")),
                 );
                 return None;
@@ -623,6 +680,11 @@ impl<'s> Checker<'s> {
     }
 
     fn unknown_property_help(&self, name: &str, schema: &[Prop], kind: BlockKind) -> String {
+        let colourish = matches!(name, "color" | "colour" | "rgb" | "pigment");
+        if colourish && schema.iter().any(|p| p.name == "diffuse") {
+            return "did you mean `diffuse`? (`ambient` and `specular` colour the other terms)"
+                .into();
+        }
         if let Some(best) = closest(name, schema.iter().map(|p| p.name)) {
             return format!("did you mean `{best}`?");
         }
@@ -657,19 +719,22 @@ impl<'s> Checker<'s> {
             _ => false,
         };
         if ok {
-            if spec.ty == Type::Integer {
-                if let Value::Number(x) = value {
-                    if x.fract() != 0.0 {
-                        self.error(
-                            Diag::error(
-                                Code::NotInteger,
-                                format!("`{}` must be a whole number, found {}", spec.name, fmt_num(x)),
-                            )
-                            .with_label(span, "not a whole number"),
-                        );
-                        return None;
-                    }
-                }
+            if let (Type::Integer, Value::Number(x)) = (spec.ty, value)
+                && x.fract() != 0.0
+            {
+                self.error(
+                    Diag::error(
+                        Code::NotInteger,
+                        format!(
+                            "`{}` must be a whole number, found {}",
+                            spec.name,
+                            fmt_num(x)
+                        ),
+                    )
+                    .with_label(span, "not a whole number")
+                    .with_help(format!("write `{}`", fmt_num(x.round()))),
+                );
+                return None;
             }
             return Some(value);
         }
@@ -680,12 +745,13 @@ impl<'s> Checker<'s> {
                 fmt_num(v.y),
                 fmt_num(v.z)
             )),
-            (Type::Color, Value::Number(x)) => Some(format!("write a grey as `rgb({})`", fmt_num(x))),
+            (Type::Color, Value::Number(x)) => {
+                Some(format!("write a grey as `rgb({})`", fmt_num(x)))
+            }
             (Type::Vector, Value::Color(_)) => Some("write a vector as `(x, y, z)`".into()),
-            (Type::Vector, Value::Number(x)) => Some(format!(
-                "write a vector as `({0}, {0}, {0})`",
-                fmt_num(x)
-            )),
+            (Type::Vector, Value::Number(x)) => {
+                Some(format!("write a vector as `({0}, {0}, {0})`", fmt_num(x)))
+            }
             (Type::Bool, Value::Number(_)) => Some("write `true` or `false`".into()),
             (Type::Material, _) => Some("write the name of a material: `material: glass`".into()),
             _ => None,
@@ -699,7 +765,10 @@ impl<'s> Checker<'s> {
                     value.describe()
                 ),
             )
-            .with_label(span, format!("`{}` takes {}", spec.name, spec.ty.describe()))
+            .with_label(
+                span,
+                format!("`{}` takes {}", spec.name, spec.ty.describe()),
+            )
             .with_help_opt(help),
         );
         None
@@ -731,15 +800,25 @@ impl<'s> Checker<'s> {
             )),
             (Range::Int(lo, hi), Value::Number(x)) if x < lo as f64 || x > hi as f64 => Some((
                 format!("`{name}` must be from {lo} to {hi}, found {}", fmt_num(x)),
-                "out of range".into(),
+                if x < lo as f64 {
+                    "too small".into()
+                } else {
+                    "too large".into()
+                },
             )),
             (Range::Fov, Value::Number(x)) if !(x > 0.0 && x < 180.0) => Some((
-                format!("`fov` must be between 0 and 180 degrees, found {}", fmt_num(x)),
+                format!(
+                    "`fov` must be between 0 and 180 degrees, found {}",
+                    fmt_num(x)
+                ),
                 "outside (0, 180)".into(),
             )),
             (Range::SpotCutoff, Value::Number(x)) if !((0.0..=90.0).contains(&x) || x == 180.0) => {
                 Some((
-                    format!("spot `cutoff` must be from 0 to 90 degrees, or 180, found {}", fmt_num(x)),
+                    format!(
+                        "spot `cutoff` must be from 0 to 90 degrees, or 180, found {}",
+                        fmt_num(x)
+                    ),
                     "outside [0, 90]".into(),
                 ))
             }
@@ -824,6 +903,7 @@ impl<'s> Checker<'s> {
             self.out.camera = Some((Camera::default(), block.keyword));
             return;
         };
+        let f_fields = &f;
         let mut camera = Camera::default();
         camera.eye = f.vector("eye").unwrap_or(camera.eye);
         camera.look_at = f.vector("look_at").unwrap_or(camera.look_at);
@@ -846,19 +926,29 @@ impl<'s> Checker<'s> {
             // Parallel when the sine of the angle between them is negligible.
             let sin = forward.normalize().cross(camera.up.normalize()).length();
             if sin < 1e-9 {
-                let up = f.get("up").map(|x| x.span).unwrap_or(block.keyword);
-                self.error(
-                    Diag::error(
-                        Code::DegenerateCamera,
-                        "the camera's `up` is parallel to its view direction",
-                    )
-                    .with_label(up, format!("`up` is {}", fmt_vec(camera.up)))
-                    .with_label(look_at, "the camera looks along `up` towards here")
-                    .with_help("choose an `up` across the view direction, such as (0, 1, 0)"),
+                // Suggest the axis least aligned with the view direction.
+                let f = forward.normalize().abs();
+                let suggestion = if f.y < 0.9 { "(0, 1, 0)" } else { "(0, 0, 1)" };
+                let diag = Diag::error(
+                    Code::DegenerateCamera,
+                    "the camera's `up` is parallel to its view direction",
                 );
+                let diag = match f_fields.get("up").map(|x| x.span) {
+                    Some(up) => diag
+                        .with_label(up, format!("`up` is {}", fmt_vec(camera.up)))
+                        .with_label(look_at, "the camera looks along `up`, towards here"),
+                    None => diag
+                        .with_label(
+                            look_at,
+                            "the camera looks straight along the default `up` (0, 1, 0)",
+                        )
+                        .with_label(eye, "from here"),
+                };
+                self.error(diag.with_help(format!("add `up: {suggestion}`")));
             }
         }
-        self.out.camera = Some((camera, block.keyword));
+        let eye_span = f.get("eye").map_or(block.keyword, |x| x.span);
+        self.out.camera = Some((camera, eye_span));
     }
 
     fn material(&mut self, name: Ident<'s>, block: &Block<'s>) {
@@ -876,7 +966,11 @@ impl<'s> Checker<'s> {
             );
             return;
         }
-        let f = self.fields(block, schema::MATERIAL, &format!("material `{}`", name.name));
+        let f = self.fields(
+            block,
+            schema::MATERIAL,
+            &format!("material `{}`", name.name),
+        );
         let mut m = Material::default();
         if let Some(f) = &f {
             m.ambient = f.color("ambient").unwrap_or(m.ambient);
@@ -888,8 +982,14 @@ impl<'s> Checker<'s> {
             m.transparency = f.number("transparency").unwrap_or(m.transparency);
             m.ior = f.number("ior").unwrap_or(m.ior);
             if m.reflectivity + m.transparency > 1.0 {
-                let r = f.get("reflectivity").map(|x| x.span).unwrap_or(block.keyword);
-                let t = f.get("transparency").map(|x| x.span).unwrap_or(block.keyword);
+                let r = f
+                    .get("reflectivity")
+                    .map(|x| x.span)
+                    .unwrap_or(block.keyword);
+                let t = f
+                    .get("transparency")
+                    .map(|x| x.span)
+                    .unwrap_or(block.keyword);
                 self.error(
                     Diag::warning(
                         Code::EnergyGain,
@@ -906,11 +1006,14 @@ impl<'s> Checker<'s> {
         }
         // Declared even if its properties had errors, so uses do not also report it unknown.
         let index = self.out.materials.len() as u32;
-        self.out.materials.push(CheckedMaterial { name, material: m });
+        self.out
+            .materials
+            .push(CheckedMaterial { name, material: m });
         self.out.names[id as usize].material = Some(index);
     }
 
     fn light(&mut self, kind: Ident<'s>, block: &Block<'s>) {
+        self.saw_light = true;
         let Some(&(_, schema)) = schema::LIGHT_KINDS.iter().find(|(k, _)| *k == kind.name) else {
             let help = did_you_mean(kind.name, schema::LIGHT_KINDS.iter().map(|(k, _)| *k))
                 .unwrap_or_else(|| "the kinds are `point`, `spot` and `directional`".into());
@@ -953,7 +1056,8 @@ impl<'s> Checker<'s> {
             diffuse: f.color("diffuse").unwrap_or(DVec3::ONE),
             specular: f.color("specular").unwrap_or(DVec3::ONE),
         };
-        self.out.lights.push((light, block.keyword));
+        let at = f.get("position").map_or(block.keyword, |x| x.span);
+        self.out.lights.push((light, at));
     }
 
     fn sphere(&mut self, block: &Block<'s>) {
@@ -984,8 +1088,11 @@ impl<'s> Checker<'s> {
             // Non-zero but too small (or large) to normalise in f64.
             let span = f.get("normal").map(|x| x.span).unwrap_or(block.keyword);
             self.error(
-                Diag::error(Code::OutOfRange, "`normal` is too short to give a direction")
-                    .with_label(span, format!("its length is {}", fmt_num(length))),
+                Diag::error(
+                    Code::OutOfRange,
+                    "`normal` is too short to give a direction",
+                )
+                .with_label(span, format!("its length is {}", fmt_num(length))),
             );
             return;
         }
@@ -1019,12 +1126,7 @@ impl<'s> Checker<'s> {
     // ----- whole-scene checks -----
 
     fn resolve_materials(&mut self) {
-        let declared: Vec<&'s str> = self
-            .out
-            .materials
-            .iter()
-            .map(|m| m.name.name)
-            .collect();
+        let declared: Vec<&'s str> = self.out.materials.iter().map(|m| m.name.name).collect();
         let unknown: Vec<(&'s str, Span)> = self
             .out
             .names
@@ -1033,8 +1135,14 @@ impl<'s> Checker<'s> {
             .filter_map(|n| n.first_use.map(|span| (n.text, span)))
             .collect();
         for (name, span) in unknown {
-            let help = did_you_mean(name, declared.iter().copied()).or_else(|| {
-                Some(format!("declare it: `material {name} {{ diffuse: rgb(0.8) }}`"))
+            let best = closest(name, declared.iter().copied());
+            if let Some(best) = best {
+                self.suggested.insert(best);
+            }
+            let help = best.map(|b| format!("did you mean `{b}`?")).or_else(|| {
+                Some(format!(
+                    "declare it: `material {name} {{ diffuse: rgb(0.8) }}`"
+                ))
             });
             self.error(
                 Diag::error(Code::UnknownMaterial, format!("unknown material `{name}`"))
@@ -1059,7 +1167,11 @@ impl<'s> Checker<'s> {
             .materials
             .iter()
             .enumerate()
-            .filter(|(i, m)| !used.contains(&(*i as u32)) && !m.name.name.starts_with('_'))
+            .filter(|(i, m)| {
+                !used.contains(&(*i as u32))
+                    && !m.name.name.starts_with('_')
+                    && !self.suggested.contains(m.name.name)
+            })
             .map(|(_, m)| m.name)
             .collect();
         for name in unused {
@@ -1077,7 +1189,7 @@ impl<'s> Checker<'s> {
         }
         let has_objects = !self.out.spheres.is_empty() || !self.out.planes.is_empty();
         let first = self.first_item.unwrap_or_default();
-        if self.out.lights.is_empty() && has_objects {
+        if !self.saw_light && has_objects {
             let at = self
                 .out
                 .spheres
@@ -1095,7 +1207,10 @@ impl<'s> Checker<'s> {
             None if has_objects => {
                 self.error(
                     Diag::warning(Code::NoCamera, "the scene has no camera")
-                        .with_label(first, "the default camera is used: eye (0, 0, -10), looking at the origin")
+                        .with_label(
+                            first,
+                            "the default camera is used: eye (0, 0, -10), looking at the origin",
+                        )
                         .with_help("add one: `camera { eye: (0, 2, -8), look_at: (0, 1, 0) }`"),
                 );
             }
@@ -1116,10 +1231,13 @@ impl<'s> Checker<'s> {
         for (position, span) in lights {
             if let Some(sphere) = self.opaque_sphere_containing(position) {
                 self.error(
-                    Diag::warning(Code::LightInsideObject, "this light is inside an opaque sphere")
-                        .with_label(span, format!("at {}", fmt_vec(position)))
-                        .with_label(sphere, "inside this sphere")
-                        .with_help("no light from it reaches anything outside"),
+                    Diag::warning(
+                        Code::LightInsideObject,
+                        "this light is inside an opaque sphere",
+                    )
+                    .with_label(span, format!("at {}", fmt_vec(position)))
+                    .with_label(sphere, "inside this sphere")
+                    .with_help("no light from it reaches anything outside"),
                 );
             }
         }
@@ -1141,7 +1259,10 @@ impl<'s> Checker<'s> {
             .spheres
             .iter()
             .find(|s| {
-                let opaque = match s.material.and_then(|id| self.out.names[id as usize].material) {
+                let opaque = match s
+                    .material
+                    .and_then(|id| self.out.names[id as usize].material)
+                {
                     Some(index) => self.out.materials[index as usize].material.transparency == 0.0,
                     None => true,
                 };

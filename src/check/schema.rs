@@ -171,7 +171,14 @@ mod tests {
     #[test]
     fn no_schema_exceeds_the_slot_array() {
         for schema in [
-            RENDER, CAMERA, MATERIAL, POINT_LIGHT, SPOT_LIGHT, DIRECTIONAL_LIGHT, SPHERE, PLANE,
+            RENDER,
+            CAMERA,
+            MATERIAL,
+            POINT_LIGHT,
+            SPOT_LIGHT,
+            DIRECTIONAL_LIGHT,
+            SPHERE,
+            PLANE,
         ] {
             assert!(schema.len() <= MAX_PROPS);
         }

@@ -68,8 +68,18 @@ pub fn dump_scene(scene: &Scene) -> String {
     let _ = writeln!(
         out,
         "render {}x{} samples {} max_depth {} cutoff {} epsilon {:?} background {:?} ambient {:?} lighting {} shadows {} reflections {} refractions {}",
-        s.width, s.height, s.samples, s.max_depth, s.cutoff, s.epsilon, s.background.to_array(),
-        s.ambient.to_array(), s.lighting, s.shadows, s.reflections, s.refractions
+        s.width,
+        s.height,
+        s.samples,
+        s.max_depth,
+        s.cutoff,
+        s.epsilon,
+        s.background.to_array(),
+        s.ambient.to_array(),
+        s.lighting,
+        s.shadows,
+        s.reflections,
+        s.refractions
     );
     let c = &scene.camera;
     let _ = writeln!(
@@ -84,8 +94,14 @@ pub fn dump_scene(scene: &Scene) -> String {
         let _ = writeln!(
             out,
             "material #{i} ambient {:?} diffuse {:?} specular {:?} emission {:?} shininess {} reflectivity {} transparency {} ior {}",
-            m.ambient.to_array(), m.diffuse.to_array(), m.specular.to_array(), m.emission.to_array(),
-            m.shininess, m.reflectivity, m.transparency, m.ior
+            m.ambient.to_array(),
+            m.diffuse.to_array(),
+            m.specular.to_array(),
+            m.emission.to_array(),
+            m.shininess,
+            m.reflectivity,
+            m.transparency,
+            m.ior
         );
     }
     for l in &scene.lights {

@@ -64,7 +64,7 @@ impl FrontArgs {
     fn options(&self) -> crate::CompileOptions {
         let mut options = crate::CompileOptions::default();
         options.limits.max_objects = self.max_objects;
-        options.limits.max_iterations = self.max_objects.saturating_mul(10);
+        options.limits.max_iterations = self.max_objects;
         options.cap = self.max_diagnostics.max(1);
         options
     }
@@ -125,8 +125,16 @@ pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io<'_>) -> u8 {
             } else {
                 err.render().to_string()
             };
-            let status = if err.use_stderr() { EXIT_USAGE } else { EXIT_OK };
-            let out: &mut dyn Write = if err.use_stderr() { io.stderr } else { io.stdout };
+            let status = if err.use_stderr() {
+                EXIT_USAGE
+            } else {
+                EXIT_OK
+            };
+            let out: &mut dyn Write = if err.use_stderr() {
+                io.stderr
+            } else {
+                io.stdout
+            };
             let _ = write!(out, "{text}");
             return status;
         }

@@ -157,8 +157,8 @@ pub enum ExprKind<'s> {
     Tuple(Vec<Expr<'s>>),
     /// `-x`
     Neg(Box<Expr<'s>>),
-    /// `a + b` and friends.
-    Binary(BinOp, Box<[Expr<'s>; 2]>),
+    /// `a + b` and friends, with the operator's span.
+    Binary(BinOp, Span, Box<[Expr<'s>; 2]>),
     /// `f(a, b)`
     Call(Ident<'s>, Vec<Expr<'s>>),
     /// Did not parse; already reported.

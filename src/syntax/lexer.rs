@@ -16,9 +16,13 @@ pub type Rgb8 = [u8; 3];
 /// A token of the scene language. Identifier slices borrow from the source.
 #[derive(Logos, Clone, Copy, Debug, PartialEq)]
 #[logos(skip r"[ \t\r\n\f\u{FEFF}]+")]
-#[logos(skip(r"//[^\n]*", allow_greedy = true))]
-#[logos(skip(r"/\*([^*]|\*+[^*/])*\*+/", allow_greedy = true))]
 pub enum Token<'s> {
+    /// A `//` or `/* */` comment, skipped by [`Lexer`]; `false` if a block comment is never
+    /// closed. Scanned by hand: logos's generated states for a comment regex recurse once per
+    /// character, which overflows the stack on a long unterminated comment.
+    #[token("//", line_comment)]
+    #[token("/*", block_comment)]
+    Comment(bool),
     /// `render`
     #[token("render")]
     Render,
@@ -109,12 +113,12 @@ pub enum Token<'s> {
     #[regex(r"[0-9]+(\.[0-9]+)?([eE][+-]?|([eE][+-]?[0-9]+)?[A-Za-z_][A-Za-z0-9_]*)")]
     #[regex(r"[0-9]+\.[0-9]+\.[0-9][0-9.]*")]
     BadNumber,
+    /// `"text"`: the language has no strings; reported, then read as the name inside.
+    #[regex(r#""[^"\n]*""#)]
+    Quoted,
     /// A `#` not followed by exactly six hex digits.
     #[regex(r"#[0-9A-Za-z_]*")]
     BadHex,
-    /// `/*` with no closing `*/`; runs to the end of the file.
-    #[regex(r"/\*([^*]|\*+[^*/])*\**", allow_greedy = true)]
-    UnterminatedComment,
     /// Stands for a malformed value that was already reported; the grammar accepts it as a value.
     Invalid,
 }
@@ -127,7 +131,7 @@ impl Token<'_> {
             Token::Number(_) => "a number".to_string(),
             Token::Hex(_) => "a colour".to_string(),
             Token::Invalid | Token::BadNumber | Token::BadHex => "an invalid value".to_string(),
-            Token::UnterminatedComment => "a comment".to_string(),
+            Token::Comment(_) => "a comment".to_string(),
             other => format!("`{}`", other.text()),
         }
     }
@@ -195,6 +199,8 @@ pub struct Lexer<'s> {
     stray: Option<std::ops::Range<usize>>,
     /// A token read past the stray run, returned next.
     held: Option<Spanned<'s>>,
+    /// A `<` or `[` was read as `(`: its closing partner is read as `)` without a second report.
+    bracket_open: bool,
 }
 
 /// The diagnostics a lexer found, handed out as they occur.
@@ -207,6 +213,7 @@ impl<'s> Lexer<'s> {
             inner: Token::lexer(source),
             stray: None,
             held: None,
+            bracket_open: false,
         }
     }
 
@@ -217,8 +224,7 @@ impl<'s> Lexer<'s> {
         }
         loop {
             let Some(result) = self.inner.next() else {
-                self.flush_stray(report);
-                return None;
+                return self.flush_stray(report);
             };
             let range = self.inner.span();
             let Ok(token) = result else {
@@ -251,14 +257,41 @@ impl<'s> Lexer<'s> {
                 }
                 Token::BadHex => {
                     let text = self.inner.slice();
+                    let digits = &text[1..];
+                    let help = if digits.len() == 3 && digits.chars().all(|c| c.is_ascii_hexdigit())
+                    {
+                        let doubled: String = digits.chars().flat_map(|c| [c, c]).collect();
+                        format!("colours have six hex digits: write `#{doubled}`")
+                    } else {
+                        "write a colour as `#rrggbb`, for example `#ff8000`".to_string()
+                    };
                     report(
                         Diag::error(Code::BadHexColor, format!("bad hex colour `{text}`"))
                             .with_label(span_of(&range), "expected `#` and six hex digits")
-                            .with_help("write a colour as `#rrggbb`, for example `#ff8000`"),
+                            .with_help(help),
                     );
                     Token::Invalid
                 }
-                Token::UnterminatedComment => {
+                Token::Quoted => {
+                    let text = self.inner.slice();
+                    let inner = &text[1..text.len() - 1];
+                    let is_name = inner.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
+                        && inner.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+                    let mut diag =
+                        Diag::error(Code::StrayCharacter, "the scene language has no strings")
+                            .with_label(span_of(&range), "quotes are not part of the language");
+                    if is_name {
+                        diag = diag.with_help(format!("write the name without quotes: `{inner}`"));
+                    }
+                    report(diag);
+                    if is_name {
+                        Token::Ident(inner)
+                    } else {
+                        Token::Invalid
+                    }
+                }
+                Token::Comment(true) => continue,
+                Token::Comment(false) => {
                     report(
                         Diag::error(Code::UnterminatedComment, "unterminated block comment")
                             .with_label(
@@ -271,16 +304,55 @@ impl<'s> Lexer<'s> {
                 }
                 other => other,
             };
-            if self.stray.is_some() {
-                self.flush_stray(report);
+            let current = (range.start, token, range.end);
+            if self.stray.is_some()
+                && let Some(replacement) = self.flush_stray(report)
+            {
+                self.held = Some(current);
+                return Some(replacement);
             }
-            return Some((range.start, token, range.end));
+            return Some(current);
         }
     }
 
-    fn flush_stray(&mut self, report: &mut dyn FnMut(LexError)) {
-        if let Some(run) = self.stray.take() {
-            report(stray(self.inner.source(), run));
+    /// Reports the pending stray run. A lone `<`, `>`, `[` or `]` is probably a vector
+    /// written in another language's syntax: it is read as a parenthesis after one report.
+    fn flush_stray(&mut self, report: &mut dyn FnMut(LexError)) -> Option<Spanned<'s>> {
+        let run = self.stray.take()?;
+        let text = &self.inner.source()[run.clone()];
+        let paren = match text {
+            "<" | "[" => Some(Token::LParen),
+            ">" | "]" => Some(Token::RParen),
+            _ => None,
+        };
+        match paren {
+            Some(Token::RParen) if std::mem::take(&mut self.bracket_open) => {}
+            Some(Token::LParen) => {
+                self.bracket_open = true;
+                report(stray(self.inner.source(), run.clone()));
+            }
+            _ => report(stray(self.inner.source(), run.clone())),
+        }
+        paren.map(|t| (run.start, t, run.end))
+    }
+}
+
+fn line_comment<'s>(lex: &mut logos::Lexer<'s, Token<'s>>) -> bool {
+    let rest = lex.remainder();
+    lex.bump(rest.find('\n').unwrap_or(rest.len()));
+    true
+}
+
+fn block_comment<'s>(lex: &mut logos::Lexer<'s, Token<'s>>) -> bool {
+    let rest = lex.remainder();
+    match rest.find("*/") {
+        Some(end) => {
+            lex.bump(end + 2);
+            true
+        }
+        None => {
+            lex.bump(rest.len());
+            false
         }
     }
 }
@@ -333,21 +405,22 @@ fn stray(source: &str, run: std::ops::Range<usize>) -> Diag {
     let shown: String = text.chars().take(16).collect();
     let (message, label) = if text.chars().count() == 1 {
         (
-            format!("stray character `{}`", shown.escape_debug()),
+            format!("stray character `{}`", shown.escape_default()),
             "not part of the scene language",
         )
     } else {
         (
-            format!("stray characters `{}`", shown.escape_debug()),
+            format!("stray characters `{}`", shown.escape_default()),
             "not part of the scene language",
         )
     };
     let mut diag = Diag::error(Code::StrayCharacter, message).with_label(span_of(&run), label);
     diag = match text {
         "." => diag.with_help("write numbers with a digit after the point, like `1.0`"),
-        "\"" | "'" => diag.with_help("the scene language has no strings; names are written bare"),
-        "<" | ">" => diag.with_help("write vectors as `(x, y, z)`"),
-        "[" | "]" => diag.with_help("write vectors as `(x, y, z)`"),
+        "'" => diag.with_help("the scene language has no strings; names are written bare"),
+        "<" | ">" | "[" | "]" => {
+            diag.with_help("write vectors as `(x, y, z)`; read here as a parenthesis")
+        }
         "#" => diag.with_help("write a colour as `#rrggbb`"),
         _ => diag,
     };
@@ -447,7 +520,10 @@ mod tests {
     #[test]
     fn hex_colours() {
         let (tokens, diags) = lex("#FF8000 #ff80 #gg0000");
-        assert_eq!(tokens, vec![Token::Hex([255, 128, 0]), Token::Invalid, Token::Invalid]);
+        assert_eq!(
+            tokens,
+            vec![Token::Hex([255, 128, 0]), Token::Invalid, Token::Invalid]
+        );
         assert_eq!(diags.len(), 2);
         assert!(diags.iter().all(|d| d.code == Code::BadHexColor));
         assert_eq!(parse_hex("#FF8000"), [255, 128, 0]);

@@ -71,6 +71,10 @@ pub fn parse_items<'s>(
             each(items);
         }
     }
+    // Problems found after the last item (a stray character, an unclosed comment).
+    for diag in std::mem::take(&mut splitter.diags) {
+        diags.syntax(diag);
+    }
 }
 
 /// The last few tokens handed to the parser, so that an error can say what came before it
@@ -279,12 +283,15 @@ impl<'s> Splitter<'s> {
             // `let x = 1` followed by an item: supply the `;` so the binding is kept.
             let at = self.last_end();
             self.diags.push(
-                Diag::error(Code::UnexpectedToken, "expected `;` after the value of `let`")
-                    .with_label(Span::new(at, at), "add `;` here")
-                    .with_label(
-                        Span::new(token.0, token.2),
-                        format!("the next item begins with {}", token.1.describe()),
-                    ),
+                Diag::error(
+                    Code::UnexpectedToken,
+                    "expected `;` after the value of `let`",
+                )
+                .with_label(Span::new(at, at), "add `;` here")
+                .with_label(
+                    Span::new(token.0, token.2),
+                    format!("the next item begins with {}", token.1.describe()),
+                ),
             );
             return Some((at, Token::Semi, at));
         }
@@ -333,17 +340,24 @@ impl<'s> Splitter<'s> {
             );
             return Some((end, Token::Semi, end));
         }
+        let comment_ate_it = self
+            .diags
+            .iter()
+            .any(|d| d.code == Code::UnterminatedComment);
         if let Some(&(braces, innermost)) = self.open.last() {
             let what = match braces {
                 Braces::Properties => "this block is never closed",
                 Braces::Items => "this loop body is never closed",
             };
-            self.diags.push(
-                Diag::error(Code::UnclosedBlock, "unclosed `{`")
-                    .with_label(innermost, what)
-                    .with_label(Span::new(at, at), "the file ends here")
-                    .with_help("add `}` at the end of the block"),
-            );
+            if !comment_ate_it {
+                let end = self.last_end();
+                self.diags.push(
+                    Diag::error(Code::UnclosedBlock, "unclosed `{`")
+                        .with_label(innermost, what)
+                        .with_label(Span::new(end, end), "the file ends after this")
+                        .with_help("add `}` at the end of the block"),
+                );
+            }
             for _ in 0..self.open.len() {
                 self.injected.push_back((at, Token::RBrace, at));
             }
@@ -453,11 +467,10 @@ impl<'s> Ctx<'s> {
         if inner >= MAX_LOOP_DEPTH {
             if inner == MAX_LOOP_DEPTH {
                 self.diags.push(
-                    Diag::error(Code::NestedTooDeeply, "loops nested too deeply")
-                        .with_label(
-                            Span::new(span.start as usize, var.span.end as usize),
-                            format!("more than {MAX_LOOP_DEPTH} nested `for` loops"),
-                        ),
+                    Diag::error(Code::NestedTooDeeply, "loops nested too deeply").with_label(
+                        Span::new(span.start as usize, var.span.end as usize),
+                        format!("more than {MAX_LOOP_DEPTH} nested `for` loops"),
+                    ),
                 );
             }
             // Keep the depth so enclosing loops are dropped silently too.
@@ -491,9 +504,16 @@ impl<'s> Ctx<'s> {
     }
 
     /// `a op b`
-    pub fn binary(&mut self, op: BinOp, a: Expr<'s>, b: Expr<'s>, span: Span) -> Expr<'s> {
+    pub fn binary(
+        &mut self,
+        op: BinOp,
+        op_span: Span,
+        a: Expr<'s>,
+        b: Expr<'s>,
+        span: Span,
+    ) -> Expr<'s> {
         let depth = a.depth.max(b.depth);
-        self.node(ExprKind::Binary(op, Box::new([a, b])), span, depth)
+        self.node(ExprKind::Binary(op, op_span, Box::new([a, b])), span, depth)
     }
 
     /// `f(args)`
@@ -505,7 +525,9 @@ impl<'s> Ctx<'s> {
     /// `(a)` is `a`; `(x, y, z)` is a vector; other lengths are left for `check` to report.
     pub fn tuple(&mut self, mut items: Vec<Expr<'s>>, span: Span) -> Expr<'s> {
         if items.len() == 1 {
-            let mut inner = items.pop().unwrap_or_else(|| Expr::leaf(ExprKind::Error, span));
+            let mut inner = items
+                .pop()
+                .unwrap_or_else(|| Expr::leaf(ExprKind::Error, span));
             // Parentheses are not nodes, but a deep pile of them still nests.
             inner.span = span;
             return inner;
@@ -517,16 +539,33 @@ impl<'s> Ctx<'s> {
     /// A node above children of height `below`, or an error node past the depth limit.
     fn node(&mut self, kind: ExprKind<'s>, span: Span, below: u16) -> Expr<'s> {
         if below >= MAX_EXPR_DEPTH {
-            if !self.deep_reported {
-                self.deep_reported = true;
-                self.diags.push(
-                    Diag::error(Code::NestedTooDeeply, "expression nested too deeply")
+            match self.deep_reported {
+                false => {
+                    self.deep_reported = true;
+                    self.diags.push(
+                        Diag::error(
+                            Code::NestedTooDeeply,
+                            "expression too long or nested too deeply",
+                        )
                         .with_label(
                             span,
-                            format!("more than {MAX_EXPR_DEPTH} levels of operators or calls"),
+                            format!("more than {MAX_EXPR_DEPTH} operators or calls in a chain"),
                         )
-                        .with_help("split it with `let`"),
-                );
+                        .with_help("split it into parts with `let`"),
+                    );
+                }
+                true => {
+                    // Widen the label to the outermost expression that was dropped.
+                    if let Some(label) = self
+                        .diags
+                        .iter_mut()
+                        .rev()
+                        .find(|d| d.code == Code::NestedTooDeeply)
+                        .and_then(|d| d.labels.first_mut())
+                    {
+                        label.span = label.span.to(span);
+                    }
+                }
             }
             return Expr {
                 kind: ExprKind::Error,
@@ -570,24 +609,22 @@ impl<'s> Ctx<'s> {
                     // A brace the splitter supplied for an unclosed block, already reported.
                     return;
                 }
-                self.unexpected(
-                    start,
-                    &expected,
-                    Found::Token(token),
-                    Span::new(start, end),
-                )
+                self.unexpected(start, &expected, Found::Token(token), Span::new(start, end))
             }
             ParseError::UnrecognizedEof { location, expected } => {
                 let next = self.recent.borrow().next;
                 match next {
-                    Some((start, token, end)) => {
-                        self.unexpected(location, &expected, Found::Token(token), Span::new(start, end))
-                    }
+                    Some((start, token, end)) => self.unexpected(
+                        location,
+                        &expected,
+                        Found::Token(token),
+                        Span::new(start, end),
+                    ),
                     None => self.unexpected(
                         location,
                         &expected,
                         Found::End,
-                        Span::new(self.source_len, self.source_len),
+                        Span::new(location.min(self.source_len), location.min(self.source_len)),
                     ),
                 }
             }
@@ -684,7 +721,10 @@ impl<'s> Ctx<'s> {
             )
         } else if has("Name") && matches!(prev, Some(Token::For | Token::Let)) {
             (
-                format!("expected a name after {}", prev.map_or(String::new(), |p| p.describe())),
+                format!(
+                    "expected a name after {}",
+                    prev.map_or(String::new(), |p| p.describe())
+                ),
                 "expected a name here".into(),
                 None,
             )

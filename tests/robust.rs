@@ -1,0 +1,200 @@
+//! The front end never panics, hangs or grows without bound: random token soup, random
+//! mutations of the bundled scenes, binary garbage and huge inputs all end in a scene or in
+//! at least one error.
+
+use proptest::prelude::*;
+use rayq::source::Source;
+use rayq::{CompileOptions, compile};
+
+/// Compiles and checks the one invariant every input must satisfy.
+fn compiles_or_reports(text: &str) {
+    let source = Source::new("p.scene", text);
+    let compiled = compile(&source, &CompileOptions::default());
+    assert_eq!(
+        compiled.scene.is_some(),
+        !compiled.diagnostics.has_errors(),
+        "a scene exactly when there are no errors"
+    );
+    // Printing every diagnostic must not panic either (spans within the source).
+    for diag in compiled.diagnostics.iter() {
+        for label in &diag.labels {
+            assert!(label.span.end as usize <= text.len());
+        }
+        let _ = rayq::diag::render_human(diag, &source, rayq::diag::Style::Plain);
+        let _ = rayq::diag::render_json(diag, &source);
+    }
+}
+
+const TOKENS: &[&str] = &[
+    "render",
+    "camera",
+    "material",
+    "light",
+    "plane",
+    "sphere",
+    "let",
+    "for",
+    "in",
+    "true",
+    "false",
+    "auto",
+    "point",
+    "spot",
+    "directional",
+    "x",
+    "i",
+    "glass",
+    "radius",
+    "center",
+    "normal",
+    "offset",
+    "eye",
+    "look_at",
+    "rgb",
+    "sin",
+    "pi",
+    "0",
+    "1",
+    "-2.5",
+    "1e9",
+    "1e400",
+    ".5",
+    "#ff00aa",
+    "#12",
+    "{",
+    "}",
+    "(",
+    ")",
+    ",",
+    ":",
+    ";",
+    "=",
+    "..",
+    "+",
+    "-",
+    "*",
+    "/",
+    "/*",
+    "*/",
+    "//",
+    "\n",
+    "@",
+    "\"",
+    "é",
+    "\u{FFFD}",
+];
+
+fn scene_text(name: &str) -> String {
+    std::fs::read_to_string(format!("{}/scenes/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, .. ProptestConfig::default() })]
+
+    #[test]
+    fn token_soup(tokens in prop::collection::vec(prop::sample::select(TOKENS), 0..200)) {
+        compiles_or_reports(&tokens.join(" "));
+    }
+
+    #[test]
+    fn glued_token_soup(tokens in prop::collection::vec(prop::sample::select(TOKENS), 0..200)) {
+        compiles_or_reports(&tokens.concat());
+    }
+
+    #[test]
+    fn mutated_scenes(
+        which in 0..2usize,
+        edits in prop::collection::vec((any::<prop::sample::Index>(), 0..4u8, prop::sample::select(TOKENS)), 1..8),
+    ) {
+        let mut text = scene_text(["model1.scene", "model2.scene"][which]);
+        for (at, kind, token) in edits {
+            let mut pos = at.index(text.len() + 1);
+            while !text.is_char_boundary(pos) {
+                pos -= 1;
+            }
+            match kind {
+                0 => text.insert_str(pos, token),
+                1 => {
+                    // Delete up to 5 characters.
+                    let end = text[pos..].char_indices().nth(5).map_or(text.len(), |(i, _)| pos + i);
+                    text.replace_range(pos..end, "");
+                }
+                2 => {
+                    let end = text[pos..].char_indices().nth(1).map_or(text.len(), |(i, _)| pos + i);
+                    text.replace_range(pos..end, token);
+                }
+                _ => text.truncate(pos),
+            }
+        }
+        compiles_or_reports(&text);
+    }
+
+    #[test]
+    fn random_bytes(bytes in prop::collection::vec(any::<u8>(), 0..2000)) {
+        let source = Source::from_bytes("b.scene", bytes).unwrap();
+        compiles_or_reports(source.text());
+    }
+}
+
+#[test]
+fn a_50_megabyte_file_of_garbage_is_reported_and_capped() {
+    let mut state = 12345u64;
+    let garbage: Vec<u8> = (0..50_000_000)
+        .map(|_| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 56) as u8
+        })
+        .collect();
+    let source = Source::from_bytes("g.scene", garbage).unwrap();
+    let compiled = compile(&source, &CompileOptions::default());
+    assert!(compiled.diagnostics.has_errors());
+    // Kept diagnostics are capped; the rest are only counted.
+    assert!(compiled.diagnostics.iter().count() <= rayq::diag::DEFAULT_CAP * 2);
+    assert!(compiled.diagnostics.error_count() > rayq::diag::DEFAULT_CAP);
+}
+
+#[test]
+fn a_50_megabyte_valid_file_checks() {
+    let line = "sphere { center: (1.5, 2.5, 3.5), radius: 0.5 }\n";
+    let mut text = String::from(
+        "light point { position: (0, 10, 0) }\ncamera { eye: (0, 0, -9), look_at: (0, 0, 0) }\n",
+    );
+    while text.len() < 50_000_000 {
+        text.push_str(line);
+    }
+    let source = Source::new("big.scene", text);
+    let compiled = compile(&source, &CompileOptions::default());
+    let scene = compiled.scene.expect("valid");
+    assert!(scene.spheres.len() > 1_000_000);
+}
+
+#[test]
+fn huge_loops_are_refused_without_running() {
+    let src = "light point { }\nfor i in 0..1000000000 { sphere { center: (i, 0, 0), radius: 1 } }";
+    let (_, compiled) = rayq::compile_str("l.scene", src);
+    let codes: Vec<_> = compiled.diagnostics.iter().map(|d| d.code).collect();
+    assert_eq!(codes, [rayq::diag::Code::TooManyObjects]);
+    // Nested loops that pass the per-loop check are stopped by the running count.
+    let nested = "light point { }\nfor i in 0..100000 { for j in 0..1000 { sphere { center: (i, j, 0), radius: 1 } } }";
+    let options = CompileOptions {
+        limits: rayq::check::Limits {
+            max_objects: 50_000,
+            max_iterations: 1_000_000,
+        },
+        ..CompileOptions::default()
+    };
+    let compiled = compile(&Source::new("n.scene", nested), &options);
+    let codes: Vec<_> = compiled.diagnostics.iter().map(|d| d.code).collect();
+    assert_eq!(codes, [rayq::diag::Code::TooManyObjects]);
+    // Loops that make nothing are bounded by iterations.
+    let empty = "for i in 0..100000 { for j in 0..100000 { let x = i * j; } }";
+    let (_, compiled) = rayq::compile_str("e.scene", empty);
+    assert!(
+        compiled
+            .diagnostics
+            .iter()
+            .any(|d| d.code == rayq::diag::Code::TooManyObjects)
+    );
+}
