@@ -4,4 +4,5 @@
 //! `syntax` (lexer, grammar glue, AST) → `check` (evaluation, typing, diagnostics) →
 //! `lower` (the checked program to a [`scene::Scene`]) → `render` → `cli`.
 
+pub mod render;
 pub mod scene;

@@ -1,0 +1,95 @@
+//! The pinhole camera: a pixel and a sample index to an eye-ray direction, in f64.
+//!
+//! Both renderers use it, so they sample the same positions. Directions are computed without the
+//! eye's position: the queue renderer's eye is the origin of its camera-relative frame.
+
+use glam::DVec3;
+
+use crate::scene::Camera;
+
+/// The plastic number, the R2 sequence's generator (Roberts 2018, "The unreasonable effectiveness
+/// of quasirandom sequences"): `g` is the real root of `x³ = x + 1`.
+const PLASTIC: f64 = 1.324_717_957_244_746;
+
+/// Offset of sample `index` inside its pixel, in [0, 1)².
+///
+/// The R2 low-discrepancy sequence `frac(½ + i·(1/g, 1/g²))` (Roberts 2018): deterministic,
+/// well spread for any sample count, and sample 0 is the pixel centre (½, ½).
+pub fn sample_offset(index: u32) -> (f64, f64) {
+    let i = f64::from(index);
+    let a1 = 1.0 / PLASTIC;
+    let a2 = 1.0 / (PLASTIC * PLASTIC);
+    ((0.5 + a1 * i).fract(), (0.5 + a2 * i).fract())
+}
+
+/// A right-handed pinhole camera with a vertical field of view.
+#[derive(Clone, Debug)]
+pub struct PinholeCamera {
+    forward: DVec3,
+    right: DVec3,
+    up: DVec3,
+    /// tan(fov/2): half the image height at distance 1.
+    tan_half: f64,
+    aspect: f64,
+    width: f64,
+    height: f64,
+}
+
+impl PinholeCamera {
+    /// The camera for an image of `width × height` pixels.
+    ///
+    /// `forward = normalize(look_at − eye)`, `right = normalize(forward × up)`,
+    /// `up' = right × forward` (issue 3).
+    pub fn new(camera: &Camera, width: u32, height: u32) -> Self {
+        let forward = (camera.look_at - camera.eye).normalize();
+        let right = forward.cross(camera.up).normalize();
+        let up = right.cross(forward);
+        PinholeCamera {
+            forward,
+            right,
+            up,
+            tan_half: (camera.fov.to_radians() * 0.5).tan(),
+            aspect: f64::from(width) / f64::from(height),
+            width: f64::from(width),
+            height: f64::from(height),
+        }
+    }
+
+    /// The unit direction through pixel `(x, y)` (from the top-left) at sample `sample`.
+    pub fn direction(&self, x: u32, y: u32, sample: u32) -> DVec3 {
+        let (sx, sy) = sample_offset(sample);
+        // Screen coordinates in [−1, 1], y up.
+        let u = 2.0 * (f64::from(x) + sx) / self.width - 1.0;
+        let v = 1.0 - 2.0 * (f64::from(y) + sy) / self.height;
+        (self.forward
+            + (u * self.tan_half * self.aspect) * self.right
+            + (v * self.tan_half) * self.up)
+            .normalize()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sample_zero_is_the_pixel_centre() {
+        assert_eq!(sample_offset(0), (0.5, 0.5));
+        for i in 0..64 {
+            let (x, y) = sample_offset(i);
+            assert!((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y));
+        }
+    }
+
+    #[test]
+    fn centre_of_an_odd_image_looks_forward() {
+        let cam = Camera::default();
+        let c = PinholeCamera::new(&cam, 3, 3);
+        let d = c.direction(1, 1, 0);
+        assert!((d - DVec3::Z).length() < 1e-15);
+        // Top-left pixel looks up and to the left (right-handed, looking along +z with y up:
+        // right = z × y = −x).
+        let tl = c.direction(0, 0, 0);
+        assert!(tl.y > 0.0 && tl.x > 0.0);
+    }
+}

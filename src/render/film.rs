@@ -1,0 +1,190 @@
+//! The frame buffer: order-independent fixed-point accumulation, readable while rendering.
+//!
+//! Each contribution is rounded to a multiple of 2^-32 and summed as a saturating u64 per
+//! channel. Integer addition is associative, so the image is bit-identical whatever order rays
+//! finish in — for any thread count and any queue capacity. Workers accumulate a tile privately
+//! and publish it into the film's atomics with relaxed stores (each tile has one writer), so a
+//! viewer can read the film at any time and see whole contributions.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use glam::Vec3;
+
+use crate::scene::Scene;
+
+/// Fixed-point units per unit of radiance.
+pub const FIXED_ONE: f64 = 4_294_967_296.0;
+
+/// A contribution in fixed point: rounded to the nearest 2^-32; negative and NaN give 0,
+/// too-large values saturate (Rust's float-to-int casts saturate).
+#[inline]
+pub fn to_fixed(x: f32) -> u64 {
+    (f64::from(x) * FIXED_ONE).round() as u64
+}
+
+/// A frame buffer of `width × height` pixels with `samples` samples per pixel.
+#[derive(Debug)]
+pub struct Film {
+    width: u32,
+    height: u32,
+    samples: u32,
+    /// Per pixel, row-major from the top-left, three fixed-point channel sums.
+    sums: Vec<AtomicU64>,
+}
+
+/// A linear RGB image in f32, unclamped.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Row-major from the top-left, three floats per pixel.
+    pub rgb: Vec<f32>,
+}
+
+impl Image {
+    /// The pixel at `(x, y)`.
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 3] {
+        let i = 3 * (y as usize * self.width as usize + x as usize);
+        [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
+    }
+
+    /// 8-bit RGB: clamped to [0, 1], scaled by 255 and rounded; no gamma (issue 3: like OpenGL's
+    /// frame buffer).
+    pub fn to_rgb8(&self) -> Vec<u8> {
+        self.rgb.iter().map(|&v| to_u8(v)).collect()
+    }
+}
+
+/// One channel to 8 bits: clamp to [0, 1] (NaN to 0), scale, round.
+#[inline]
+pub fn to_u8(v: f32) -> u8 {
+    let c = if v > 0.0 { v.min(1.0) } else { 0.0 };
+    (c * 255.0).round() as u8
+}
+
+impl Film {
+    /// An empty (black) film.
+    pub fn new(width: u32, height: u32, samples: u32) -> Self {
+        let n = 3 * width as usize * height as usize;
+        Film {
+            width,
+            height,
+            samples: samples.max(1),
+            sums: (0..n).map(|_| AtomicU64::new(0)).collect(),
+        }
+    }
+
+    /// An empty film sized by the scene's settings.
+    pub fn for_scene(scene: &Scene) -> Self {
+        let s = &scene.settings;
+        Film::new(s.width, s.height, s.samples)
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Samples per pixel the film divides by.
+    pub fn samples(&self) -> u32 {
+        self.samples
+    }
+
+    /// Publishes a worker's private sums for a rectangle of pixels: `sums` holds `w × h` pixels,
+    /// three channels each, for the rectangle whose top-left pixel is `(x0, y0)`.
+    pub(crate) fn publish(&self, x0: u32, y0: u32, w: u32, sums: &[u64]) {
+        let stride = 3 * self.width as usize;
+        for (row, chunk) in sums.chunks_exact(3 * w as usize).enumerate() {
+            let start = (y0 as usize + row) * stride + 3 * x0 as usize;
+            for (dst, &v) in self.sums[start..start + chunk.len()].iter().zip(chunk) {
+                dst.store(v, Ordering::Relaxed);
+            }
+        }
+    }
+
+    /// The current image: linear, unclamped, each pixel's sum divided by the sample count.
+    pub fn to_rgb_f32(&self) -> Vec<f32> {
+        let scale = 1.0 / (FIXED_ONE * f64::from(self.samples));
+        self.sums
+            .iter()
+            .map(|s| (s.load(Ordering::Relaxed) as f64 * scale) as f32)
+            .collect()
+    }
+
+    /// The current image as an [`Image`].
+    pub fn to_image(&self) -> Image {
+        Image {
+            width: self.width,
+            height: self.height,
+            rgb: self.to_rgb_f32(),
+        }
+    }
+
+    /// The current image in 8-bit RGB, clamped to [0, 1], no gamma.
+    pub fn to_rgb8(&self) -> Vec<u8> {
+        self.to_image().to_rgb8()
+    }
+}
+
+/// A worker's private sums for one tile.
+#[derive(Debug, Default)]
+pub(crate) struct TileSums {
+    pub sums: Vec<u64>,
+}
+
+impl TileSums {
+    /// Clears to `pixels` black pixels, reusing the allocation.
+    pub fn reset(&mut self, pixels: usize) {
+        self.sums.clear();
+        self.sums.resize(3 * pixels, 0);
+    }
+
+    /// Adds a contribution to pixel `pixel` of the tile.
+    #[inline]
+    pub fn add(&mut self, pixel: u32, c: Vec3) {
+        let i = 3 * pixel as usize;
+        if let Some(s) = self.sums.get_mut(i..i + 3) {
+            s[0] = s[0].saturating_add(to_fixed(c.x));
+            s[1] = s[1].saturating_add(to_fixed(c.y));
+            s[2] = s[2].saturating_add(to_fixed(c.z));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_point_and_eight_bit() {
+        assert_eq!(to_fixed(1.0), 1 << 32);
+        assert_eq!(to_fixed(-1.0), 0);
+        assert_eq!(to_fixed(f32::NAN), 0);
+        assert_eq!(to_fixed(f32::INFINITY), u64::MAX);
+        assert_eq!(to_u8(0.5), 128);
+        assert_eq!(to_u8(2.0), 255);
+        assert_eq!(to_u8(f32::NAN), 0);
+    }
+
+    #[test]
+    fn publish_and_read_back() {
+        let film = Film::new(4, 3, 2);
+        let mut t = TileSums::default();
+        t.reset(4);
+        t.add(0, Vec3::new(1.0, 0.5, 0.25));
+        t.add(3, Vec3::splat(2.0));
+        film.publish(1, 1, 2, &t.sums);
+        let rgb = film.to_rgb_f32();
+        let at = |x: usize, y: usize| &rgb[3 * (y * 4 + x)..3 * (y * 4 + x) + 3];
+        assert_eq!(at(1, 1), &[0.5, 0.25, 0.125]);
+        assert_eq!(at(2, 2), &[1.0, 1.0, 1.0]);
+        assert_eq!(at(0, 0), &[0.0, 0.0, 0.0]);
+    }
+}

@@ -1,0 +1,454 @@
+//! The ray-queue integrator: Whitted ray tracing unrolled into two circular queues per worker.
+//!
+//! Each worker renders whole tiles, repeating these verbs (the shape of pbrt-v4's wavefront
+//! integrator, issue 3's design):
+//! 1. feed eye rays into the object queue as room allows;
+//! 2. pop an object ray and find its nearest hit (a miss adds `w ⊙ background`);
+//! 3. add the immediately available colour `w ⊙ (emission + ambient_global ⊙ ambient_m +
+//!    Σ att·spot·ambient_l ⊙ ambient_m)`;
+//! 4. enqueue the reflection and refraction rays whose weights pass the cutoff;
+//! 5. enqueue one light ray per light with `N·L > 0` (draining the light queue when full);
+//! 6. trace light rays: they add their precomputed Blinn-Phong term times the transmission.
+//!
+//! Contributions go straight into the tile's fixed-point sums; nothing is passed back up.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::film::{Film, TileSums};
+use super::media::MediaStack;
+use super::optics::{reflect, refract};
+use super::prepared::{PreparedScene, Shadow};
+use super::queue::RingQueue;
+use super::spawn::{SHADOW_T_FACTOR, spawn_origin};
+use super::sphere::SurfacePoint;
+use super::{Progress, RayStats, RenderError, RenderOptions};
+use crate::scene::Scene;
+
+/// Tile edge in pixels. Fixed (never derived from the thread count) so the work split, and with
+/// it every ray, is the same for any number of threads; 32 is small enough to balance 2–16
+/// cores on 1080p and big enough that per-tile overhead is negligible.
+pub const TILE: u32 = 32;
+
+/// Object rays between polls of the cancel flag.
+const CANCEL_POLL: u32 = 256;
+
+/// An object ray (eye, reflection or refraction).
+#[derive(Clone, Copy, Debug)]
+struct ObjectRay {
+    o: Vec3,
+    d: Vec3,
+    w: Vec3,
+    /// Pixel within the tile.
+    pixel: u32,
+    depth: u32,
+    media: MediaStack,
+}
+
+/// A light (shadow) ray, carrying the lighting it adds if it arrives.
+#[derive(Clone, Copy, Debug)]
+struct LightRay {
+    o: Vec3,
+    d: Vec3,
+    t_max: f32,
+    /// Largest component of the object ray's weight, for the transmission cutoff.
+    w_max: f32,
+    /// `w · att · spot · (diffuse + specular)`, evaluated at the hit.
+    contribution: Vec3,
+    pixel: u32,
+}
+
+/// A rectangle of pixels.
+#[derive(Clone, Copy, Debug)]
+struct Tile {
+    x0: u32,
+    y0: u32,
+    w: u32,
+    h: u32,
+}
+
+/// What all workers share.
+struct Shared<'a> {
+    film: &'a Film,
+    cancel: &'a AtomicBool,
+    progress: &'a (dyn Fn(&Progress) + Sync),
+    progress_every: u64,
+    rays_done: AtomicU64,
+    pixels_done: AtomicU64,
+    pixels_total: u64,
+}
+
+impl Shared<'_> {
+    fn report(&self) {
+        (self.progress)(&Progress {
+            rays_done: self.rays_done.load(Ordering::Relaxed),
+            pixels_done: self.pixels_done.load(Ordering::Relaxed),
+            pixels_total: self.pixels_total,
+        });
+    }
+}
+
+/// The entry point behind [`super::render`].
+pub(crate) fn render(
+    scene: &Scene,
+    options: &RenderOptions,
+    film: &Film,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<RayStats, RenderError> {
+    let s = &scene.settings;
+    if film.width() != s.width || film.height() != s.height || film.samples() != s.samples.max(1) {
+        return Err(RenderError::FilmMismatch);
+    }
+    let prepared = PreparedScene::new(scene);
+    let mut tiles = Vec::new();
+    for y0 in (0..s.height).step_by(TILE as usize) {
+        for x0 in (0..s.width).step_by(TILE as usize) {
+            tiles.push(Tile {
+                x0,
+                y0,
+                w: TILE.min(s.width - x0),
+                h: TILE.min(s.height - y0),
+            });
+        }
+    }
+    let shared = Shared {
+        film,
+        cancel,
+        progress,
+        progress_every: options.progress_every.max(1),
+        rays_done: AtomicU64::new(0),
+        pixels_done: AtomicU64::new(0),
+        pixels_total: u64::from(s.width) * u64::from(s.height),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| RenderError::ThreadPool(e.to_string()))?;
+    let samples = s.samples.max(1);
+    let stats = pool.install(|| {
+        tiles
+            .par_iter()
+            .map_init(
+                || Worker::new(&prepared, &shared, options.queue_capacity, samples),
+                |worker, tile| worker.render_tile(*tile),
+            )
+            .try_reduce(RayStats::default, |mut a, b| {
+                a += b;
+                Ok(a)
+            })
+    })?;
+    shared.report();
+    Ok(stats)
+}
+
+/// One worker's queues and private tile sums.
+struct Worker<'a> {
+    scene: &'a PreparedScene,
+    shared: &'a Shared<'a>,
+    samples: u32,
+    objects: RingQueue<ObjectRay>,
+    lights: RingQueue<LightRay>,
+    /// Depth-first overflow for children that do not fit in the object queue.
+    ///
+    /// Bound: spilling starts only when the object queue is full, and while the spill stack is
+    /// drained nothing is popped from the queue, so it stays full and every child goes here.
+    /// Draining pops the top ray and pushes at most two children one level deeper, so the
+    /// stack holds at most one waiting sibling per depth below the deepest level plus two at the
+    /// deepest, and depths run from 1 to `max_depth`: at most `max_depth + 1` rays.
+    spill: Vec<ObjectRay>,
+    sums: TileSums,
+    stats: RayStats,
+    since_progress: u64,
+    since_poll: u32,
+    tile: Tile,
+}
+
+impl<'a> Worker<'a> {
+    fn new(
+        scene: &'a PreparedScene,
+        shared: &'a Shared<'a>,
+        capacity: usize,
+        samples: u32,
+    ) -> Self {
+        Worker {
+            scene,
+            shared,
+            samples,
+            objects: RingQueue::new(capacity),
+            lights: RingQueue::new(capacity),
+            spill: Vec::with_capacity((scene.max_depth as usize).saturating_add(1).min(64)),
+            sums: TileSums::default(),
+            stats: RayStats::default(),
+            since_progress: 0,
+            since_poll: 0,
+            tile: Tile {
+                x0: 0,
+                y0: 0,
+                w: 0,
+                h: 0,
+            },
+        }
+    }
+
+    /// Renders one tile and publishes it; returns the tile's ray counts.
+    fn render_tile(&mut self, tile: Tile) -> Result<RayStats, RenderError> {
+        if self.shared.cancel.load(Ordering::Relaxed) {
+            return Err(RenderError::Cancelled);
+        }
+        self.tile = tile;
+        self.stats = RayStats::default();
+        let pixels = (tile.w * tile.h) as usize;
+        self.sums.reset(pixels);
+        let total = pixels as u64 * u64::from(self.samples);
+        // Keep half the queue free for the children of the rays in it.
+        let feed_limit = (self.objects.capacity() / 2).max(1);
+        let mut next = 0u64;
+        loop {
+            while next < total && self.objects.len() < feed_limit {
+                let ray = self.eye_ray(next);
+                // Cannot fail: the queue is below its capacity.
+                let _ = self.objects.push(ray);
+                self.stats.eye += 1;
+                next += 1;
+            }
+            let Some(ray) = self.objects.pop() else {
+                break;
+            };
+            self.trace_object(ray);
+            while let Some(ray) = self.spill.pop() {
+                self.trace_object(ray);
+            }
+            self.since_poll += 1;
+            if self.since_poll >= CANCEL_POLL {
+                self.since_poll = 0;
+                if self.shared.cancel.load(Ordering::Relaxed) {
+                    return Err(RenderError::Cancelled);
+                }
+            }
+            if self.since_progress >= self.shared.progress_every {
+                self.report_progress();
+            }
+        }
+        self.drain_lights();
+        self.publish();
+        self.shared
+            .rays_done
+            .fetch_add(std::mem::take(&mut self.since_progress), Ordering::Relaxed);
+        self.shared
+            .pixels_done
+            .fetch_add(pixels as u64, Ordering::Relaxed);
+        Ok(self.stats)
+    }
+
+    /// The eye ray with index `i` within the tile (pixel-major, then sample).
+    fn eye_ray(&self, i: u64) -> ObjectRay {
+        let samples = u64::from(self.samples);
+        let pixel = (i / samples) as u32;
+        let sample = (i % samples) as u32;
+        let (lx, ly) = (pixel % self.tile.w, pixel / self.tile.w);
+        let d = self
+            .scene
+            .camera
+            .direction(self.tile.x0 + lx, self.tile.y0 + ly, sample);
+        ObjectRay {
+            o: Vec3::ZERO,
+            d: d.as_vec3(),
+            w: Vec3::ONE,
+            pixel,
+            depth: 0,
+            media: self.scene.eye_media,
+        }
+    }
+
+    fn publish(&self) {
+        self.shared
+            .film
+            .publish(self.tile.x0, self.tile.y0, self.tile.w, &self.sums.sums);
+    }
+
+    fn report_progress(&mut self) {
+        self.publish();
+        self.shared
+            .rays_done
+            .fetch_add(std::mem::take(&mut self.since_progress), Ordering::Relaxed);
+        self.shared.report();
+    }
+
+    /// Whether a child ray of weight `w` is worth tracing: its largest component is positive
+    /// and at least the cutoff.
+    #[inline]
+    fn passes(&self, w: Vec3) -> bool {
+        let m = w.max_element();
+        m > 0.0 && m >= self.scene.cutoff
+    }
+
+    /// Object ray: nearest hit, immediate colour, light rays, children.
+    fn trace_object(&mut self, ray: ObjectRay) {
+        self.since_progress += 1;
+        let scene = self.scene;
+        let Some(hit) = scene.closest_hit(ray.o, ray.d) else {
+            self.sums.add(ray.pixel, ray.w * scene.background);
+            return;
+        };
+        let sp = scene.surface_point(ray.o, ray.d, hit);
+        let m = *scene.material(hit.object);
+        let entering = ray.d.dot(sp.n) < 0.0;
+        // The shading normal faces the incoming ray.
+        let n_f = if entering { sp.n } else { -sp.n };
+        if scene.lighting {
+            self.shade(&ray, &sp, n_f, &m);
+        } else {
+            self.sums.add(ray.pixel, ray.w * m.diffuse);
+        }
+        if ray.depth >= scene.max_depth {
+            return;
+        }
+        if scene.reflections && m.reflectivity > 0.0 {
+            let w = ray.w * m.reflectivity;
+            if self.passes(w) {
+                let d = reflect(ray.d, n_f);
+                self.push_child(ObjectRay {
+                    o: spawn_origin(scene.spawn, sp.p, sp.error, n_f, d),
+                    d,
+                    w,
+                    pixel: ray.pixel,
+                    depth: ray.depth + 1,
+                    media: ray.media,
+                });
+                self.stats.reflection += 1;
+            } else {
+                self.stats.cut_off += 1;
+            }
+        }
+        if scene.refractions && m.transparency > 0.0 {
+            let w = ray.w * m.transparency;
+            if self.passes(w) {
+                let (d, media) = self.refraction(&ray, hit.object, entering, n_f, &m);
+                self.push_child(ObjectRay {
+                    o: spawn_origin(scene.spawn, sp.p, sp.error, n_f, d),
+                    d,
+                    w,
+                    pixel: ray.pixel,
+                    depth: ray.depth + 1,
+                    media,
+                });
+                self.stats.refraction += 1;
+            } else {
+                self.stats.cut_off += 1;
+            }
+        }
+    }
+
+    /// Immediate colour plus one light ray per light in front of the surface.
+    #[inline]
+    fn shade(
+        &mut self,
+        ray: &ObjectRay,
+        sp: &SurfacePoint,
+        n_f: Vec3,
+        m: &super::prepared::PreparedMaterial,
+    ) {
+        let scene = self.scene;
+        let v = -ray.d;
+        let mut immediate = m.emission + scene.ambient * m.ambient;
+        let w_max = ray.w.max_element();
+        for light in &scene.lights {
+            let ls = light.sample(sp.p);
+            immediate += ls.factor * light.ambient * m.ambient;
+            let nl = n_f.dot(ls.l);
+            // A light behind the surface, or outside its spot cone, adds nothing.
+            if !(nl > 0.0 && ls.factor > 0.0) {
+                continue;
+            }
+            // Blinn-Phong with a local viewer: H = normalize(L + V).
+            let h = (ls.l + v).normalize();
+            let nh = n_f.dot(h).max(0.0);
+            let lit =
+                nl * light.diffuse * m.diffuse + nh.powf(m.shininess) * light.specular * m.specular;
+            let contribution = ray.w * (ls.factor * lit);
+            self.stats.light += 1;
+            if !scene.shadows {
+                self.sums.add(ray.pixel, contribution);
+                continue;
+            }
+            let o = spawn_origin(scene.spawn, sp.p, sp.error, n_f, ls.l);
+            let (d, t_max) = if light.directional {
+                (ls.l, f32::INFINITY)
+            } else {
+                let to = light.position - o;
+                let dist = to.length();
+                (to / dist, dist * SHADOW_T_FACTOR)
+            };
+            self.push_light(LightRay {
+                o,
+                d,
+                t_max,
+                w_max,
+                contribution,
+                pixel: ray.pixel,
+            });
+        }
+        self.sums.add(ray.pixel, ray.w * immediate);
+    }
+
+    /// The transmitted direction and media stack: Snell's law with `n1/n2` from the media stack;
+    /// total internal reflection sends the ray along the mirror direction, staying inside.
+    fn refraction(
+        &self,
+        ray: &ObjectRay,
+        object: u32,
+        entering: bool,
+        n_f: Vec3,
+        m: &super::prepared::PreparedMaterial,
+    ) -> (Vec3, MediaStack) {
+        let ior_of = |s: &MediaStack| s.top().map_or(1.0, |id| self.scene.material(id).ior);
+        let mut media = ray.media;
+        let (n1, n2) = if entering {
+            let n1 = ior_of(&media);
+            media.push(object);
+            (n1, m.ior)
+        } else {
+            // Leaving: the ray travels in the innermost medium if it knows it is inside this
+            // object, else (an inconsistent stack) in the object itself.
+            let n1 = if media.as_slice().contains(&object) {
+                ior_of(&media)
+            } else {
+                m.ior
+            };
+            media.remove(object);
+            (n1, ior_of(&media))
+        };
+        match refract(ray.d, n_f, n1 / n2) {
+            Some(t) => (t, media),
+            None => (reflect(ray.d, n_f), ray.media),
+        }
+    }
+
+    fn push_child(&mut self, ray: ObjectRay) {
+        if let Err(ray) = self.objects.push(ray) {
+            self.spill.push(ray);
+        }
+    }
+
+    fn push_light(&mut self, ray: LightRay) {
+        if let Err(ray) = self.lights.push(ray) {
+            self.drain_lights();
+            // Cannot fail: the queue is empty now.
+            let _ = self.lights.push(ray);
+        }
+    }
+
+    /// Traces every waiting light ray (light rays spawn nothing).
+    fn drain_lights(&mut self) {
+        while let Some(ray) = self.lights.pop() {
+            self.since_progress += 1;
+            match self.scene.transmittance(ray.o, ray.d, ray.t_max, ray.w_max) {
+                Shadow::Clear(t) => self.sums.add(ray.pixel, t * ray.contribution),
+                Shadow::Blocked => self.stats.blocked += 1,
+            }
+        }
+    }
+}

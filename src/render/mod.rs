@@ -1,0 +1,155 @@
+//! The renderers: the ray-queue raytracer and its f64 reference, plus film and image output.
+//!
+//! The fast renderer follows issue 3's design: two fixed-capacity circular queues per worker (object
+//! rays, light rays), rays carrying their pixel and an RGB weight and adding weighted contributions
+//! straight into an order-independent fixed-point [`Film`]. Its geometry is camera-relative f32 data
+//! ([`prepared`]) intersected with the robust formulas of issue 4 (`shared/NUMERICS.md`).
+//! [`reference`] is the deliberately simple recursive f64 oracle the tests compare it against.
+
+pub mod bvh;
+pub mod camera;
+pub mod film;
+pub mod integrator;
+pub mod light;
+pub mod media;
+pub mod optics;
+pub mod output;
+pub mod plane;
+pub mod prepared;
+pub mod queue;
+pub mod reference;
+pub mod spawn;
+pub mod sphere;
+
+use std::fmt;
+use std::ops::AddAssign;
+use std::sync::atomic::AtomicBool;
+
+use crate::scene::Scene;
+
+pub use film::{Film, Image};
+
+/// How the renderer runs; what it renders comes from [`Scene::settings`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RenderOptions {
+    /// Worker threads; `None` uses rayon's default (one per core).
+    pub threads: Option<usize>,
+    /// Capacity of each worker's object-ray queue and of its light-ray queue, in rays (at least 1).
+    /// The image does not depend on it; memory does (about 130 bytes per unit per worker).
+    pub queue_capacity: usize,
+    /// Rays a worker traces between progress reports (and film publications); at least 1.
+    pub progress_every: u64,
+}
+
+/// The default queue capacity: 4096 object rays (80 bytes each) plus 4096 light rays (48 bytes)
+/// is about 0.5 MiB per worker, so a worker's queues stay in its core's L2 cache. Picked by
+/// measurement on model1, where larger queues bought nothing.
+pub const DEFAULT_QUEUE_CAPACITY: usize = 4096;
+
+impl Default for RenderOptions {
+    /// All cores, [`DEFAULT_QUEUE_CAPACITY`], a progress report every 2^18 rays per worker.
+    fn default() -> Self {
+        RenderOptions {
+            threads: None,
+            queue_capacity: DEFAULT_QUEUE_CAPACITY,
+            progress_every: 1 << 18,
+        }
+    }
+}
+
+/// A progress report: the film has been published up to this point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// Rays (object and light) traced so far, all workers together.
+    pub rays_done: u64,
+    /// Pixels whose every ray has been traced.
+    pub pixels_done: u64,
+    /// Pixels in the image.
+    pub pixels_total: u64,
+}
+
+/// Ray counts by kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RayStats {
+    /// Eye (camera) rays traced.
+    pub eye: u64,
+    /// Reflection rays traced.
+    pub reflection: u64,
+    /// Refraction rays traced (including the mirror-direction rays of total internal reflection).
+    pub refraction: u64,
+    /// Light (shadow) rays evaluated.
+    pub light: u64,
+    /// Light rays stopped by an opaque object or by transmission below the cutoff.
+    pub blocked: u64,
+    /// Reflection and refraction rays not spawned because their weight fell below the cutoff.
+    pub cut_off: u64,
+}
+
+impl RayStats {
+    /// All rays traced: eye + reflection + refraction + light.
+    pub fn total(&self) -> u64 {
+        self.eye + self.reflection + self.refraction + self.light
+    }
+}
+
+impl AddAssign for RayStats {
+    fn add_assign(&mut self, o: RayStats) {
+        self.eye += o.eye;
+        self.reflection += o.reflection;
+        self.refraction += o.refraction;
+        self.light += o.light;
+        self.blocked += o.blocked;
+        self.cut_off += o.cut_off;
+    }
+}
+
+/// Why [`render`] stopped without finishing the image.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum RenderError {
+    /// The cancel flag was raised; the film holds a partial image.
+    Cancelled,
+    /// The film's size or sample count differs from the scene's settings.
+    FilmMismatch,
+    /// The worker thread pool could not be started.
+    ThreadPool(String),
+}
+
+impl fmt::Display for RenderError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RenderError::Cancelled => write!(f, "rendering was cancelled"),
+            RenderError::FilmMismatch => {
+                write!(
+                    f,
+                    "the film does not match the scene's width, height and samples"
+                )
+            }
+            RenderError::ThreadPool(e) => write!(f, "cannot start the render threads: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for RenderError {}
+
+/// Renders `scene` into `film` with the ray-queue renderer.
+///
+/// `film` must come from [`Film::for_scene`] (or match its width, height and samples) and may be
+/// read from other threads while this runs. `cancel` is polled every few hundred rays;
+/// `progress` is called from worker threads every [`RenderOptions::progress_every`] rays of a
+/// worker and once at the end, each time after the film has been published.
+pub fn render(
+    scene: &Scene,
+    options: &RenderOptions,
+    film: &Film,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<RayStats, RenderError> {
+    integrator::render(scene, options, film, cancel, progress)
+}
+
+/// Renders `scene` to a linear, unclamped f32 RGB image (no cancel, no progress reports).
+pub fn render_image(scene: &Scene, options: &RenderOptions) -> Result<Image, RenderError> {
+    let film = Film::for_scene(scene);
+    render(scene, options, &film, &AtomicBool::new(false), &|_| {})?;
+    Ok(film.to_image())
+}

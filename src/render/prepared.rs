@@ -1,0 +1,399 @@
+//! The queue renderer's scene: the [`Scene`] translated in f64 so the eye is the origin, then
+//! stored in f32, with spheres in BVH order as structure-of-arrays.
+//!
+//! Camera-relative coordinates (issue 4; NUMERICS.md "Large coordinates") make a scene 1e7 units
+//! from the origin render like the same scene at the origin: f32 rounds positions to ulp(|x|),
+//! and after the translation |x| is the distance from the eye, not from the world origin.
+
+use glam::{DVec3, Vec3};
+
+use super::bvh::{Aabb, BoxRay, Bvh, Visit};
+use super::camera::PinholeCamera;
+use super::light::PreparedLight;
+use super::media::MediaStack;
+use super::plane;
+use super::spawn::Spawn;
+use super::sphere::{self, SurfacePoint};
+use crate::scene::{LightKind, Material, Scene};
+
+/// A material in f32.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PreparedMaterial {
+    /// `GL_AMBIENT`.
+    pub ambient: Vec3,
+    /// `GL_DIFFUSE`.
+    pub diffuse: Vec3,
+    /// `GL_SPECULAR`.
+    pub specular: Vec3,
+    /// `GL_EMISSION`.
+    pub emission: Vec3,
+    /// `GL_SHININESS`.
+    pub shininess: f32,
+    /// Mirror weight.
+    pub reflectivity: f32,
+    /// Transmission weight.
+    pub transparency: f32,
+    /// Index of refraction.
+    pub ior: f32,
+}
+
+impl From<&Material> for PreparedMaterial {
+    fn from(m: &Material) -> Self {
+        PreparedMaterial {
+            ambient: m.ambient.as_vec3(),
+            diffuse: m.diffuse.as_vec3(),
+            specular: m.specular.as_vec3(),
+            emission: m.emission.as_vec3(),
+            shininess: m.shininess as f32,
+            reflectivity: m.reflectivity as f32,
+            transparency: m.transparency as f32,
+            ior: m.ior as f32,
+        }
+    }
+}
+
+/// Spheres as structure-of-arrays, in BVH leaf order.
+#[derive(Clone, Debug, Default)]
+pub struct Spheres {
+    /// Centre x, camera-relative.
+    pub cx: Vec<f32>,
+    /// Centre y, camera-relative.
+    pub cy: Vec<f32>,
+    /// Centre z, camera-relative.
+    pub cz: Vec<f32>,
+    /// Radius.
+    pub r: Vec<f32>,
+    /// Material index (always valid).
+    pub material: Vec<u32>,
+}
+
+impl Spheres {
+    /// Centre of sphere `i`, in f64.
+    #[inline(always)]
+    pub fn center(&self, i: usize) -> DVec3 {
+        DVec3::new(self.cx[i].into(), self.cy[i].into(), self.cz[i].into())
+    }
+}
+
+/// A plane `normal·p = offset`, camera-relative, in f32.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PreparedPlane {
+    /// Unit normal (to f32 precision).
+    pub normal: Vec3,
+    /// Offset after moving the eye to the origin.
+    pub offset: f32,
+    /// Material index (always valid).
+    pub material: u32,
+}
+
+/// The nearest hit of a ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Ray parameter.
+    pub t: f64,
+    /// Object id: spheres `0..n` in BVH order, then planes.
+    pub object: u32,
+}
+
+/// What became of a light ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shadow {
+    /// It arrived with this transmission.
+    Clear(f32),
+    /// An opaque object, or transmission below the cutoff, stopped it.
+    Blocked,
+}
+
+/// The render-ready scene of the queue renderer.
+#[derive(Clone, Debug)]
+pub struct PreparedScene {
+    /// Spheres in BVH order.
+    pub spheres: Spheres,
+    /// The hierarchy over [`PreparedScene::spheres`].
+    pub bvh: Bvh,
+    /// Planes.
+    pub planes: Vec<PreparedPlane>,
+    /// Materials; the last is a default for out-of-range indices.
+    pub materials: Vec<PreparedMaterial>,
+    /// Lights.
+    pub lights: Vec<PreparedLight>,
+    /// Colour of escaping rays.
+    pub background: Vec3,
+    /// Global ambient light.
+    pub ambient: Vec3,
+    /// Transparent objects containing the eye, outermost first.
+    pub eye_media: MediaStack,
+    /// The camera (directions only; the eye is the origin).
+    pub camera: PinholeCamera,
+    /// Weight cutoff.
+    pub cutoff: f32,
+    /// Bounces after the eye ray.
+    pub max_depth: u32,
+    /// Secondary-ray origin rule.
+    pub spawn: Spawn,
+    /// Lighting toggle.
+    pub lighting: bool,
+    /// Shadows toggle.
+    pub shadows: bool,
+    /// Reflections toggle.
+    pub reflections: bool,
+    /// Refractions toggle.
+    pub refractions: bool,
+}
+
+impl PreparedScene {
+    /// Translates `scene` so the eye is the origin (in f64), converts to f32 and builds the BVH.
+    pub fn new(scene: &Scene) -> Self {
+        let eye = scene.camera.eye;
+        let s = &scene.settings;
+        let mut materials: Vec<PreparedMaterial> =
+            scene.materials.iter().map(PreparedMaterial::from).collect();
+        materials.push(PreparedMaterial::from(&Material::default()));
+        let default_material = (materials.len() - 1) as u32;
+        let material = |m: u32| {
+            if (m as usize) < scene.materials.len() {
+                m
+            } else {
+                default_material
+            }
+        };
+
+        // Spheres: camera-relative centres, BVH order.
+        let centers: Vec<Vec3> = scene
+            .spheres
+            .iter()
+            .map(|sp| (sp.center - eye).as_vec3())
+            .collect();
+        let boxes: Vec<Aabb> = scene
+            .spheres
+            .iter()
+            .zip(&centers)
+            .map(|(sp, &c)| Aabb::of_sphere(c, sp.radius as f32))
+            .collect();
+        let bvh = Bvh::build(&boxes);
+        let mut spheres = Spheres::default();
+        for &i in &bvh.order {
+            let sp = &scene.spheres[i as usize];
+            let c = centers[i as usize];
+            spheres.cx.push(c.x);
+            spheres.cy.push(c.y);
+            spheres.cz.push(c.z);
+            spheres.r.push(sp.radius as f32);
+            spheres.material.push(material(sp.material));
+        }
+
+        let planes: Vec<PreparedPlane> = scene
+            .planes
+            .iter()
+            .map(|p| PreparedPlane {
+                normal: p.normal.as_vec3(),
+                offset: (p.offset - p.normal.dot(eye)) as f32,
+                material: material(p.material),
+            })
+            .collect();
+
+        let lights = scene
+            .lights
+            .iter()
+            .map(|l| {
+                let (position, directional, attenuation, spot_axis, cos_cutoff, exponent) =
+                    match l.kind {
+                        LightKind::Point {
+                            position,
+                            attenuation,
+                        } => (position - eye, false, attenuation, DVec3::Z, None, 0.0),
+                        LightKind::Spot {
+                            position,
+                            direction,
+                            cutoff,
+                            exponent,
+                            attenuation,
+                        } => {
+                            let cos = (cutoff != 180.0).then(|| cutoff.to_radians().cos() as f32);
+                            (position - eye, false, attenuation, direction, cos, exponent)
+                        }
+                        LightKind::Directional { direction } => {
+                            (-direction.normalize(), true, DVec3::X, DVec3::Z, None, 0.0)
+                        }
+                    };
+                PreparedLight {
+                    position: position.as_vec3(),
+                    directional,
+                    attenuation: attenuation.as_vec3(),
+                    spot_axis: spot_axis.as_vec3(),
+                    spot_cos_cutoff: cos_cutoff,
+                    spot_exponent: exponent as f32,
+                    ambient: l.ambient.as_vec3(),
+                    diffuse: l.diffuse.as_vec3(),
+                    specular: l.specular.as_vec3(),
+                }
+            })
+            .collect();
+
+        let mut prepared = PreparedScene {
+            spheres,
+            bvh,
+            planes,
+            materials,
+            lights,
+            background: s.background.as_vec3(),
+            ambient: s.ambient.as_vec3(),
+            eye_media: MediaStack::EMPTY,
+            camera: PinholeCamera::new(&scene.camera, s.width, s.height),
+            cutoff: s.cutoff as f32,
+            max_depth: s.max_depth,
+            spawn: s.epsilon.into(),
+            lighting: s.lighting,
+            shadows: s.shadows,
+            reflections: s.reflections,
+            refractions: s.refractions,
+        };
+        prepared.eye_media = prepared.media_at_eye();
+        prepared
+    }
+
+    /// The transparent objects containing the eye (the origin), outermost first: planes whose
+    /// back half-space holds it, then spheres by decreasing radius (ties by id). The tests are
+    /// the intersection code's own: `c = f·f − r² < 0` in f64 from the f32 data.
+    fn media_at_eye(&self) -> MediaStack {
+        let ns = self.spheres.r.len();
+        let mut inside: Vec<(f32, u32)> = Vec::new();
+        let mut stack = MediaStack::EMPTY;
+        for (j, p) in self.planes.iter().enumerate() {
+            if self.materials[p.material as usize].transparency > 0.0 && p.offset > 0.0 {
+                stack.push((ns + j) as u32);
+            }
+        }
+        for i in 0..ns {
+            let m = self.materials[self.spheres.material[i] as usize];
+            let f = -self.spheres.center(i);
+            let r = f64::from(self.spheres.r[i]);
+            if m.transparency > 0.0 && f.dot(f) - r * r < 0.0 {
+                inside.push((self.spheres.r[i], i as u32));
+            }
+        }
+        inside.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        for (_, i) in inside {
+            stack.push(i);
+        }
+        stack
+    }
+
+    /// The material of object `id`.
+    #[inline]
+    pub fn material(&self, id: u32) -> &PreparedMaterial {
+        let ns = self.spheres.r.len();
+        let m = if (id as usize) < ns {
+            self.spheres.material[id as usize]
+        } else {
+            self.planes[id as usize - ns].material
+        };
+        &self.materials[m as usize]
+    }
+
+    /// The nearest hit with `t > 0`; rays with NaN or infinite components miss.
+    #[inline]
+    pub fn closest_hit(&self, o: Vec3, d: Vec3) -> Option<Hit> {
+        if !(o.is_finite() && d.is_finite()) {
+            return None;
+        }
+        let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
+        let ns = self.spheres.r.len();
+        let mut best: Option<Hit> = None;
+        let mut t_max = f64::INFINITY;
+        for (j, p) in self.planes.iter().enumerate() {
+            if let Some(t) = plane::hit(o64, d64, p.normal.as_dvec3(), p.offset.into(), t_max) {
+                t_max = t;
+                best = Some(Hit {
+                    t,
+                    object: (ns + j) as u32,
+                });
+            }
+        }
+        let s = &self.spheres;
+        let ray = BoxRay::new(o, d);
+        self.bvh.traverse(&ray, t_max as f32, |first, count| {
+            for i in first..first + count {
+                let c = s.center(i);
+                if let Some(t) = sphere::nearest(o64, d64, c, s.r[i].into(), t_max) {
+                    t_max = t;
+                    best = Some(Hit {
+                        t,
+                        object: i as u32,
+                    });
+                }
+            }
+            // Boxes are tested in f32: round the limit up so a closer hit is never pruned.
+            Visit::Continue(round_up_f32(t_max))
+        });
+        best
+    }
+
+    /// The surface point of a hit found by [`PreparedScene::closest_hit`].
+    #[inline]
+    pub fn surface_point(&self, o: Vec3, d: Vec3, hit: Hit) -> SurfacePoint {
+        let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
+        let ns = self.spheres.r.len();
+        let i = hit.object as usize;
+        if i < ns {
+            let r = self.spheres.r[i].into();
+            sphere::surface_point(o64, d64, hit.t, self.spheres.center(i), r)
+        } else {
+            let p = &self.planes[i - ns];
+            plane::surface_point(o64, d64, hit.t, p.normal.as_dvec3(), p.offset.into())
+        }
+    }
+
+    /// Walks a light ray over `(0, t_max)`: each object whose surface it crosses multiplies the
+    /// transmission by its transparency once; an opaque object, or `T · w_max < cutoff` after a
+    /// crossing, blocks it.
+    #[inline]
+    pub fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32, w_max: f32) -> Shadow {
+        if !(o.is_finite() && d.is_finite()) {
+            return Shadow::Clear(1.0);
+        }
+        let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
+        let limit = f64::from(t_max);
+        let mut t = 1.0f32;
+        let mut blocked = false;
+        let mut cross = |transparency: f32| {
+            if !(transparency > 0.0) {
+                return false;
+            }
+            t *= transparency;
+            !(t * w_max < self.cutoff)
+        };
+        for p in &self.planes {
+            if plane::hit(o64, d64, p.normal.as_dvec3(), p.offset.into(), limit).is_some()
+                && !cross(self.materials[p.material as usize].transparency)
+            {
+                return Shadow::Blocked;
+            }
+        }
+        let s = &self.spheres;
+        let ray = BoxRay::new(o, d);
+        self.bvh.traverse(&ray, t_max, |first, count| {
+            for i in first..first + count {
+                if sphere::crosses(o64, d64, s.center(i), s.r[i].into(), limit)
+                    && !cross(self.materials[s.material[i] as usize].transparency)
+                {
+                    blocked = true;
+                    return Visit::Stop;
+                }
+            }
+            Visit::Continue(t_max)
+        });
+        if blocked {
+            Shadow::Blocked
+        } else {
+            Shadow::Clear(t)
+        }
+    }
+}
+
+/// The smallest f32 not below `x` (infinity stays infinity).
+#[inline]
+fn round_up_f32(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x { f.next_up() } else { f }
+}
