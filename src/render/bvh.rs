@@ -366,7 +366,7 @@ mod tests {
         bvh.traverse(&ray, f32::INFINITY, |first, count| {
             for k in first..first + count {
                 let i = bvh.order[k] as usize;
-                if i % 100 == 0 {
+                if i.is_multiple_of(100) {
                     found.push(i);
                 }
             }

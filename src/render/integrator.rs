@@ -161,6 +161,9 @@ struct Worker<'a> {
     spill: Vec<ObjectRay>,
     sums: TileSums,
     stats: RayStats,
+    /// Rays traced but not yet added to the shared count.
+    unreported: u64,
+    /// Rays traced since this worker's last progress report (across tiles).
     since_progress: u64,
     since_poll: u32,
     tile: Tile,
@@ -182,6 +185,7 @@ impl<'a> Worker<'a> {
             spill: Vec::with_capacity((scene.max_depth as usize).saturating_add(1).min(64)),
             sums: TileSums::default(),
             stats: RayStats::default(),
+            unreported: 0,
             since_progress: 0,
             since_poll: 0,
             tile: Tile {
@@ -236,10 +240,14 @@ impl<'a> Worker<'a> {
         self.publish();
         self.shared
             .rays_done
-            .fetch_add(std::mem::take(&mut self.since_progress), Ordering::Relaxed);
+            .fetch_add(std::mem::take(&mut self.unreported), Ordering::Relaxed);
         self.shared
             .pixels_done
             .fetch_add(pixels as u64, Ordering::Relaxed);
+        if self.since_progress >= self.shared.progress_every {
+            self.since_progress = 0;
+            self.shared.report();
+        }
         Ok(self.stats)
     }
 
@@ -273,8 +281,16 @@ impl<'a> Worker<'a> {
         self.publish();
         self.shared
             .rays_done
-            .fetch_add(std::mem::take(&mut self.since_progress), Ordering::Relaxed);
+            .fetch_add(std::mem::take(&mut self.unreported), Ordering::Relaxed);
+        self.since_progress = 0;
         self.shared.report();
+    }
+
+    /// Counts one traced ray.
+    #[inline]
+    fn count_ray(&mut self) {
+        self.unreported += 1;
+        self.since_progress += 1;
     }
 
     /// Whether a child ray of weight `w` is worth tracing: its largest component is positive
@@ -287,7 +303,7 @@ impl<'a> Worker<'a> {
 
     /// Object ray: nearest hit, immediate colour, light rays, children.
     fn trace_object(&mut self, ray: ObjectRay) {
-        self.since_progress += 1;
+        self.count_ray();
         let scene = self.scene;
         let Some(hit) = scene.closest_hit(ray.o, ray.d) else {
             self.sums.add(ray.pixel, ray.w * scene.background);
@@ -371,6 +387,8 @@ impl<'a> Worker<'a> {
             let contribution = ray.w * (ls.factor * lit);
             self.stats.light += 1;
             if !scene.shadows {
+                // Never blocked: the light ray arrives without being walked.
+                self.count_ray();
                 self.sums.add(ray.pixel, contribution);
                 continue;
             }
@@ -444,7 +462,7 @@ impl<'a> Worker<'a> {
     /// Traces every waiting light ray (light rays spawn nothing).
     fn drain_lights(&mut self) {
         while let Some(ray) = self.lights.pop() {
-            self.since_progress += 1;
+            self.count_ray();
             match self.scene.transmittance(ray.o, ray.d, ray.t_max, ray.w_max) {
                 Shadow::Clear(t) => self.sums.add(ray.pixel, t * ray.contribution),
                 Shadow::Blocked => self.stats.blocked += 1,

@@ -6,6 +6,10 @@
 //! ([`prepared`]) intersected with the robust formulas of issue 4 (`shared/NUMERICS.md`).
 //! [`reference`] is the deliberately simple recursive f64 oracle the tests compare it against.
 
+// `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it is true for NaN, so a NaN value
+// takes the "miss"/"reject" branch (NUMERICS.md: write comparisons so that NaN fails them).
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod bvh;
 pub mod camera;
 pub mod film;

@@ -95,6 +95,12 @@ impl From<ImageError> for OutputError {
 pub fn write_image(image: &Image, path: &Path) -> Result<(), OutputError> {
     let format =
         Format::from_path(path).ok_or_else(|| OutputError::UnknownExtension(path.to_owned()))?;
+    if image.rgb.len() != 3 * image.width as usize * image.height as usize {
+        return Err(OutputError::Io(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "the image's pixel data does not match its size",
+        )));
+    }
     let tmp = temp_path(path);
     let result = write_to(image, format, &tmp).and_then(|()| Ok(fs::rename(&tmp, path)?));
     if result.is_err() {

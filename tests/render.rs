@@ -1,0 +1,559 @@
+//! The queue renderer: closed-form pixels, agreement with the f64 reference, invariants, output.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use glam::DVec3;
+use rayq::render::output::{OutputError, write_image};
+use rayq::render::{self, Film, Image, RenderError, RenderOptions, reference};
+use rayq::scene::{Camera, Light, LightKind, Material, Plane, Scene, Sphere};
+
+use crate::scenes::{add_material, empty, model1, model2, point_light, psnr};
+
+fn render_with(scene: &Scene, options: &RenderOptions) -> Image {
+    render::render_image(scene, options).expect("render")
+}
+
+fn quick(scene: &Scene) -> Image {
+    render_with(scene, &RenderOptions::default())
+}
+
+fn as_f64(image: &Image) -> Vec<f64> {
+    image.rgb.iter().map(|&v| f64::from(v)).collect()
+}
+
+fn reference_f64(scene: &Scene) -> Vec<f64> {
+    reference::render(scene)
+        .rgb
+        .iter()
+        .flat_map(|p| p.to_array())
+        .collect()
+}
+
+fn assert_close(got: [f32; 3], want: [f64; 3], tol: f64, what: &str) {
+    for c in 0..3 {
+        assert!(
+            (f64::from(got[c]) - want[c]).abs() <= tol,
+            "{what}: channel {c}: got {:?}, want {want:?}",
+            got
+        );
+    }
+}
+
+/// One sphere, one point light, the centre pixel by hand.
+///
+/// Unit sphere at the origin, eye (0, 0, −5): the centre ray hits p = (0, 0, −1) with N = V =
+/// (0, 0, −1). Light at (4, 0, −4): L = (4, 0, −3)/5, N·L = 0.6, d = 5, att = 1/(1 + 0.01·25) =
+/// 0.8. H = normalize(L + V) = (0.8, 0, −1.6)/√3.2, N·H = 1.6/√3.2 = 2/√5, (N·H)² = 0.8.
+/// colour = emission + ambient_g·ambient_m + att·ambient_l·ambient_m
+///        + att·(N·L·diffuse_l·diffuse_m + (N·H)²·specular_l·specular_m)
+/// R: 0.01 + 0.1·0.2 + 0.8·0.1·0.2 + 0.8·(0.6·0.5 + 0.8·0.25) = 0.446
+/// G: 0    + 0.02    + 0.016       + 0.8·(0.6·0.6 + 0.2)      = 0.484
+/// B: 0    + 0.02    + 0.016       + 0.8·(0.6·0.7 + 0.2)      = 0.532
+fn one_sphere_scene() -> Scene {
+    let mut scene = empty(3, 3);
+    scene.settings.ambient = DVec3::splat(0.1);
+    scene.camera = Camera {
+        eye: DVec3::new(0.0, 0.0, -5.0),
+        look_at: DVec3::ZERO,
+        up: DVec3::Y,
+        fov: 30.0,
+    };
+    let m = add_material(
+        &mut scene,
+        Material {
+            ambient: DVec3::splat(0.2),
+            diffuse: DVec3::new(0.5, 0.6, 0.7),
+            specular: DVec3::splat(0.25),
+            emission: DVec3::new(0.01, 0.0, 0.0),
+            shininess: 2.0,
+            ..Material::default()
+        },
+    );
+    scene.spheres.push(Sphere {
+        center: DVec3::ZERO,
+        radius: 1.0,
+        material: m,
+    });
+    scene.lights.push(Light {
+        kind: LightKind::Point {
+            position: DVec3::new(4.0, 0.0, -4.0),
+            attenuation: DVec3::new(1.0, 0.0, 0.01),
+        },
+        ambient: DVec3::splat(0.1),
+        diffuse: DVec3::ONE,
+        specular: DVec3::ONE,
+    });
+    scene
+}
+
+#[test]
+fn one_sphere_centre_pixel_by_hand() {
+    let scene = one_sphere_scene();
+    let want = [0.446, 0.484, 0.532];
+    assert_close(quick(&scene).pixel(1, 1), want, 2e-6, "queue");
+    let r = reference::render(&scene).pixel(1, 1);
+    for c in 0..3 {
+        assert!((r[c] - want[c]).abs() < 1e-12, "reference {r:?}");
+    }
+}
+
+/// A floor lit from straight above through a transparency-0.5 sphere: exactly half the
+/// unshadowed diffuse term (0.8 · N·L = 0.8).
+#[test]
+fn partial_shadow_is_exactly_half() {
+    let mut scene = empty(3, 3);
+    scene.camera = Camera {
+        eye: DVec3::new(0.0, 3.0, -3.0),
+        look_at: DVec3::ZERO,
+        up: DVec3::Y,
+        fov: 20.0,
+    };
+    let floor = add_material(
+        &mut scene,
+        Material {
+            ambient: DVec3::ZERO,
+            diffuse: DVec3::splat(0.8),
+            ..Material::default()
+        },
+    );
+    scene.planes.push(Plane {
+        normal: DVec3::Y,
+        offset: 0.0,
+        material: floor,
+    });
+    scene
+        .lights
+        .push(point_light(DVec3::new(0.0, 10.0, 0.0), DVec3::ONE));
+    let lit = quick(&scene).pixel(1, 1);
+    assert_close(lit, [0.8; 3], 1e-6, "unshadowed");
+    let glass = add_material(
+        &mut scene,
+        Material {
+            transparency: 0.5,
+            ..Material::default()
+        },
+    );
+    scene.spheres.push(Sphere {
+        center: DVec3::new(0.0, 5.0, 0.0),
+        radius: 1.0,
+        material: glass,
+    });
+    let half = quick(&scene).pixel(1, 1);
+    assert_eq!(half, lit.map(|v| v * 0.5));
+    assert!(
+        (reference::render(&scene).pixel(1, 1) - DVec3::splat(0.4))
+            .abs()
+            .max_element()
+            < 1e-12
+    );
+}
+
+/// A black mirror sphere (no ambient, no lights) shows `reflectivity × background`; a miss shows
+/// the background.
+#[test]
+fn mirror_shows_the_background() {
+    let mut scene = empty(5, 5);
+    scene.settings.background = DVec3::new(0.2, 0.4, 0.6);
+    let m = add_material(
+        &mut scene,
+        Material {
+            ambient: DVec3::ZERO,
+            reflectivity: 0.5,
+            ..Material::default()
+        },
+    );
+    scene.spheres.push(Sphere {
+        center: DVec3::ZERO,
+        radius: 2.0,
+        material: m,
+    });
+    scene.camera.fov = 30.0;
+    let img = quick(&scene);
+    assert_close(img.pixel(2, 2), [0.1, 0.2, 0.3], 1e-6, "mirror");
+    assert_close(img.pixel(0, 0), [0.2, 0.4, 0.6], 1e-6, "miss");
+}
+
+/// The eye inside a glass half-space (ior 1.5) looks up at its surface at a known angle: below
+/// the critical angle asin(1/1.5) = 41.81° the ray leaves to the blue background; above it,
+/// total internal reflection sends it down to a red emissive floor.
+#[test]
+fn total_internal_reflection_at_a_known_angle() {
+    let scene_at = |degrees: f64| {
+        let mut scene = empty(1, 1);
+        scene.settings.background = DVec3::new(0.0, 0.0, 1.0);
+        let glass = add_material(
+            &mut scene,
+            Material {
+                ambient: DVec3::ZERO,
+                diffuse: DVec3::ZERO,
+                transparency: 1.0,
+                ior: 1.5,
+                ..Material::default()
+            },
+        );
+        let red = add_material(
+            &mut scene,
+            Material {
+                ambient: DVec3::ZERO,
+                diffuse: DVec3::ZERO,
+                emission: DVec3::new(1.0, 0.0, 0.0),
+                ..Material::default()
+            },
+        );
+        scene.planes.push(Plane {
+            normal: DVec3::Y,
+            offset: 0.0,
+            material: glass,
+        });
+        scene.planes.push(Plane {
+            normal: DVec3::Y,
+            offset: -10.0,
+            material: red,
+        });
+        let eye = DVec3::new(0.0, -1.0, 0.0);
+        let a = degrees.to_radians();
+        scene.camera = Camera {
+            eye,
+            look_at: eye + DVec3::new(a.sin(), a.cos(), 0.0),
+            up: DVec3::Z,
+            fov: 10.0,
+        };
+        scene
+    };
+    for (deg, want) in [
+        (30.0, [0.0, 0.0, 1.0]),
+        (41.5, [0.0, 0.0, 1.0]),
+        (42.2, [1.0, 0.0, 0.0]),
+        (60.0, [1.0, 0.0, 0.0]),
+    ] {
+        let scene = scene_at(deg);
+        assert_close(
+            quick(&scene).pixel(0, 0),
+            want,
+            1e-6,
+            &format!("queue at {deg}°"),
+        );
+        let r = reference::render(&scene).pixel(0, 0).to_array();
+        assert_eq!(r, want, "reference at {deg}°");
+    }
+}
+
+#[test]
+fn model1_matches_the_reference() {
+    let scene = model1(160, 120);
+    let p = psnr(&as_f64(&quick(&scene)), &reference_f64(&scene));
+    assert!(p >= 50.0, "PSNR {p} dB");
+}
+
+#[test]
+fn model2_matches_the_reference() {
+    let scene = model2(160, 120);
+    let p = psnr(&as_f64(&quick(&scene)), &reference_f64(&scene));
+    assert!(p >= 50.0, "PSNR {p} dB");
+}
+
+#[test]
+fn supersampled_model2_matches_the_reference() {
+    let mut scene = model2(80, 60);
+    scene.settings.samples = 4;
+    let p = psnr(&as_f64(&quick(&scene)), &reference_f64(&scene));
+    assert!(p >= 50.0, "PSNR {p} dB");
+}
+
+#[test]
+fn queue_capacity_does_not_change_the_image() {
+    for scene in [model1(160, 120), model2(160, 120)] {
+        let default = quick(&scene);
+        for capacity in [1, 2, 64] {
+            let small = render_with(
+                &scene,
+                &RenderOptions {
+                    queue_capacity: capacity,
+                    ..RenderOptions::default()
+                },
+            );
+            assert!(small == default, "capacity {capacity}");
+        }
+    }
+}
+
+#[test]
+fn thread_count_does_not_change_the_image() {
+    let scene = model2(160, 120);
+    let with = |threads| {
+        render_with(
+            &scene,
+            &RenderOptions {
+                threads: Some(threads),
+                ..RenderOptions::default()
+            },
+        )
+    };
+    let one = with(1);
+    assert!(with(2) == one);
+    assert!(with(8) == one);
+}
+
+/// Pixels whose ray tree (eye ray, reflections, refractions) meets an object with `pick`, from
+/// a reference pass where only those objects are visible (lighting off: each hit adds its
+/// diffuse colour; the tree's weights are unchanged).
+fn tree_meets(scene: &Scene, pick: impl Fn(&Material) -> bool) -> Vec<bool> {
+    let mut mask = scene.clone();
+    mask.settings.lighting = false;
+    mask.settings.background = DVec3::ZERO;
+    for m in &mut mask.materials {
+        m.diffuse = if pick(m) { DVec3::ONE } else { DVec3::ZERO };
+    }
+    reference::render(&mask)
+        .rgb
+        .iter()
+        .map(|p| p.max_element() > 0.0)
+        .collect()
+}
+
+/// Checks that `toggled` equals `base` at every pixel outside `may_change`, and differs inside.
+fn changes_only_where(base: &Image, toggled: &Image, may_change: &[bool], what: &str) {
+    let mut changed = 0;
+    for (i, &may) in may_change.iter().enumerate() {
+        let same = base.rgb[3 * i..3 * i + 3] == toggled.rgb[3 * i..3 * i + 3];
+        if !may {
+            assert!(
+                same,
+                "{what}: pixel {i} changed but its rays meet no such object"
+            );
+        } else if !same {
+            changed += 1;
+        }
+    }
+    assert!(changed > 100, "{what}: only {changed} pixels changed");
+}
+
+#[test]
+fn refraction_toggle_changes_only_pixels_that_see_glass() {
+    let scene = model2(160, 120);
+    let mut off = scene.clone();
+    off.settings.refractions = false;
+    let sees = tree_meets(&scene, |m| m.transparency > 0.0);
+    changes_only_where(&quick(&scene), &quick(&off), &sees, "no-refractions");
+}
+
+#[test]
+fn reflection_toggle_changes_only_pixels_that_see_mirrors() {
+    let scene = model2(160, 120);
+    let mut off = scene.clone();
+    off.settings.reflections = false;
+    let sees = tree_meets(&scene, |m| m.reflectivity > 0.0);
+    changes_only_where(&quick(&scene), &quick(&off), &sees, "no-reflections");
+}
+
+#[test]
+fn lighting_toggle_changes_only_pixels_that_hit_something() {
+    let scene = model1(160, 120);
+    let mut off = scene.clone();
+    off.settings.lighting = false;
+    let hits = tree_meets(&scene, |_| true);
+    changes_only_where(&quick(&scene), &quick(&off), &hits, "no-lighting");
+}
+
+#[test]
+fn shadow_toggle_only_brightens() {
+    let scene = model1(160, 120);
+    let mut off = scene.clone();
+    off.settings.shadows = false;
+    let (on, off) = (quick(&scene), quick(&off));
+    let mut brighter = 0;
+    for (a, b) in on.rgb.iter().zip(&off.rgb) {
+        assert!(b >= a, "a pixel got darker without shadows");
+        if b > a {
+            brighter += 1;
+        }
+    }
+    assert!(brighter > 300, "only {brighter} channels brighter");
+    let p = psnr(
+        &as_f64(&off),
+        &reference_f64(&{
+            let mut s = scene.clone();
+            s.settings.shadows = false;
+            s
+        }),
+    );
+    assert!(p >= 50.0, "no-shadows PSNR {p}");
+}
+
+#[test]
+fn cancel_returns_promptly() {
+    let scene = model1(640, 480);
+    let film = Film::for_scene(&scene);
+    let cancel = AtomicBool::new(true);
+    let r = render::render(&scene, &RenderOptions::default(), &film, &cancel, &|_| {});
+    assert_eq!(r, Err(RenderError::Cancelled));
+
+    // Cancelled from the first progress report: most of the image is never rendered.
+    let cancel = AtomicBool::new(false);
+    let last_pixels = AtomicU64::new(0);
+    let options = RenderOptions {
+        progress_every: 1000,
+        ..RenderOptions::default()
+    };
+    let r = render::render(&scene, &options, &film, &cancel, &|p| {
+        last_pixels.store(p.pixels_done, Ordering::Relaxed);
+        assert!(p.pixels_done <= p.pixels_total);
+        cancel.store(true, Ordering::Relaxed);
+    });
+    assert_eq!(r, Err(RenderError::Cancelled));
+    assert!(last_pixels.load(Ordering::Relaxed) < 640 * 480 / 2);
+}
+
+#[test]
+fn progress_reports_and_stats_add_up() {
+    let scene = model2(160, 120);
+    let film = Film::for_scene(&scene);
+    let reports = AtomicU64::new(0);
+    let last = std::sync::Mutex::new(None);
+    let options = RenderOptions {
+        progress_every: 5000,
+        ..RenderOptions::default()
+    };
+    let stats = render::render(&scene, &options, &film, &AtomicBool::new(false), &|p| {
+        reports.fetch_add(1, Ordering::Relaxed);
+        *last.lock().unwrap() = Some(*p);
+    })
+    .unwrap();
+    assert!(reports.load(Ordering::Relaxed) > 5);
+    let last = last.lock().unwrap().unwrap();
+    assert_eq!(last.pixels_done, 160 * 120);
+    assert_eq!(
+        last.rays_done,
+        stats.eye + stats.reflection + stats.refraction + stats.light
+    );
+    assert_eq!(stats.eye, 160 * 120);
+    assert!(stats.refraction > 0 && stats.reflection > 0 && stats.blocked > 0);
+    assert_eq!(stats.total(), last.rays_done);
+    assert!(film.to_image() == quick(&scene));
+}
+
+#[test]
+fn film_mismatch_is_an_error() {
+    let scene = model1(16, 12);
+    let film = Film::new(8, 8, 1);
+    let r = render::render(
+        &scene,
+        &RenderOptions::default(),
+        &film,
+        &AtomicBool::new(false),
+        &|_| {},
+    );
+    assert_eq!(r, Err(RenderError::FilmMismatch));
+}
+
+#[test]
+fn nan_camera_renders_background_without_panic() {
+    let mut scene = model2(16, 12);
+    scene.camera.eye = DVec3::new(f64::NAN, 0.0, 0.0);
+    let img = quick(&scene);
+    let bg = scene.settings.background.as_vec3().to_array();
+    for y in 0..12 {
+        for x in 0..16 {
+            assert_eq!(img.pixel(x, y), bg);
+        }
+    }
+    scene.camera.eye = DVec3::new(f64::INFINITY, 0.0, 0.0);
+    assert!(quick(&scene).rgb.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn no_nan_or_infinite_pixels() {
+    for scene in [model1(80, 60), model2(80, 60)] {
+        let img = quick(&scene);
+        assert!(img.rgb.iter().all(|v| v.is_finite() && *v >= 0.0));
+    }
+}
+
+#[test]
+fn out_of_range_material_uses_the_default() {
+    let mut scene = one_sphere_scene();
+    scene.spheres[0].material = 99;
+    let img = quick(&scene);
+    let r = reference::render(&scene);
+    let p = psnr(
+        &as_f64(&img),
+        &r.rgb.iter().flat_map(|p| p.to_array()).collect::<Vec<_>>(),
+    );
+    assert!(p > 60.0);
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("rayq-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn writes_every_format_and_reads_it_back() {
+    let scene = model2(32, 24);
+    let img = quick(&scene);
+    let dir = temp_dir("formats");
+    for ext in ["png", "ppm", "exr", "hdr"] {
+        let path = dir.join(format!("out.{ext}"));
+        write_image(&img, &path).unwrap();
+        let back = image::open(&path).unwrap();
+        assert_eq!((back.width(), back.height()), (32, 24), "{ext}");
+        match ext {
+            "png" | "ppm" => assert_eq!(back.to_rgb8().into_raw(), img.to_rgb8(), "{ext}"),
+            "exr" => assert_eq!(back.to_rgb32f().into_raw(), img.rgb),
+            _ => {
+                // RGBE: 8-bit mantissas under an exponent shared by the pixel's channels.
+                let back = back.to_rgb32f().into_raw();
+                for (a, b) in back.chunks(3).zip(img.rgb.chunks(3)) {
+                    let max = b.iter().fold(0.0f32, |m, &v| m.max(v));
+                    for c in 0..3 {
+                        assert!((a[c] - b[c]).abs() <= max / 128.0 + 1e-7, "{a:?} vs {b:?}");
+                    }
+                }
+            }
+        }
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn output_errors_leave_existing_files_alone() {
+    let img = quick(&model2(8, 6));
+    let dir = temp_dir("errors");
+    assert!(matches!(
+        write_image(&img, &dir.join("out.jpg")),
+        Err(OutputError::UnknownExtension(_))
+    ));
+    // The target is a directory: the rename fails, the directory survives, no temp file is left.
+    let target = dir.join("taken.png");
+    std::fs::create_dir(&target).unwrap();
+    std::fs::write(target.join("keep"), b"x").unwrap();
+    assert!(matches!(
+        write_image(&img, &target),
+        Err(OutputError::Io(_))
+    ));
+    assert_eq!(std::fs::read(target.join("keep")).unwrap(), b"x");
+    // A mis-sized image is refused before anything is written.
+    let existing = dir.join("existing.png");
+    std::fs::write(&existing, b"old").unwrap();
+    let bad = Image {
+        width: 9,
+        height: 9,
+        rgb: vec![0.0; 3],
+    };
+    assert!(write_image(&bad, &existing).is_err());
+    assert_eq!(std::fs::read(&existing).unwrap(), b"old");
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

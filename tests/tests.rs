@@ -1,0 +1,5 @@
+//! The one integration-test binary (ripgrep style): its modules compile once.
+
+mod numerics;
+mod render;
+mod scenes;
