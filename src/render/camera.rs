@@ -19,7 +19,14 @@ pub fn sample_offset(index: u32) -> (f64, f64) {
     let i = f64::from(index);
     let a1 = 1.0 / PLASTIC;
     let a2 = 1.0 / (PLASTIC * PLASTIC);
-    ((0.5 + a1 * i).fract(), (0.5 + a2 * i).fract())
+    (frac(0.5 + a1 * i), frac(0.5 + a2 * i))
+}
+
+/// The fractional part of a non-negative `x` below 2^63. A cast instead of `f64::fract`, which
+/// is a libm `trunc` call on baseline x86-64 (2% of a plain render).
+#[inline]
+fn frac(x: f64) -> f64 {
+    x - (x as u64) as f64
 }
 
 /// A right-handed pinhole camera with a vertical field of view.
@@ -30,9 +37,10 @@ pub struct PinholeCamera {
     up: DVec3,
     /// tan(fov/2): half the image height at distance 1.
     tan_half: f64,
+    /// width / height.
     aspect: f64,
-    width: f64,
-    height: f64,
+    /// `2/height`: pixel pitch on the screen at unit distance, before `tan_half`.
+    sy: f64,
 }
 
 impl PinholeCamera {
@@ -50,21 +58,24 @@ impl PinholeCamera {
             up,
             tan_half: (camera.fov.to_radians() * 0.5).tan(),
             aspect: f64::from(width) / f64::from(height),
-            width: f64::from(width),
-            height: f64::from(height),
+            sy: 2.0 / f64::from(height),
         }
     }
 
     /// The unit direction through pixel `(x, y)` (from the top-left) at sample `sample`.
     pub fn direction(&self, x: u32, y: u32, sample: u32) -> DVec3 {
-        let (sx, sy) = sample_offset(sample);
-        // Screen coordinates in [−1, 1], y up.
-        let u = 2.0 * (f64::from(x) + sx) / self.width - 1.0;
-        let v = 1.0 - 2.0 * (f64::from(y) + sy) / self.height;
-        (self.forward
-            + (u * self.tan_half * self.aspect) * self.right
-            + (v * self.tan_half) * self.up)
-            .normalize()
+        self.direction_unnormalized(x, y, sample).normalize()
+    }
+
+    /// The direction through the sample, at unit distance along `forward` (not unit length).
+    #[inline]
+    pub fn direction_unnormalized(&self, x: u32, y: u32, sample: u32) -> DVec3 {
+        let (ox, oy) = sample_offset(sample);
+        // Screen coordinates at unit distance: x in [−aspect, aspect] to the right, y in
+        // [−1, 1] upwards, both scaled by tan(fov/2); pixels are square (pitch 2/height).
+        let u = ((f64::from(x) + ox) * self.sy - self.aspect) * self.tan_half;
+        let v = (1.0 - (f64::from(y) + oy) * self.sy) * self.tan_half;
+        self.forward + u * self.right + v * self.up
     }
 }
 

@@ -15,11 +15,13 @@ use crate::scene::Scene;
 /// Fixed-point units per unit of radiance.
 pub const FIXED_ONE: f64 = 4_294_967_296.0;
 
-/// A contribution in fixed point: rounded to the nearest 2^-32; negative and NaN give 0,
-/// too-large values saturate (Rust's float-to-int casts saturate).
+/// A contribution in fixed point: rounded to the nearest 2^-32 (halves up); negative and NaN
+/// give 0, values from 2^31 up saturate (Rust's float-to-int casts truncate and saturate).
+/// Adding ½ before truncating avoids a libm `round` call per channel (3% of model1's time), and
+/// the signed conversion is one instruction where an unsigned one is a branchy sequence.
 #[inline]
 pub fn to_fixed(x: f32) -> u64 {
-    (f64::from(x) * FIXED_ONE).round() as u64
+    ((f64::from(x) * FIXED_ONE + 0.5) as i64).max(0) as u64
 }
 
 /// A frame buffer of `width × height` pixels with `samples` samples per pixel.
@@ -167,7 +169,7 @@ mod tests {
         assert_eq!(to_fixed(1.0), 1 << 32);
         assert_eq!(to_fixed(-1.0), 0);
         assert_eq!(to_fixed(f32::NAN), 0);
-        assert_eq!(to_fixed(f32::INFINITY), u64::MAX);
+        assert_eq!(to_fixed(f32::INFINITY), i64::MAX as u64);
         assert_eq!(to_u8(0.5), 128);
         assert_eq!(to_u8(2.0), 255);
         assert_eq!(to_u8(f32::NAN), 0);

@@ -17,6 +17,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use glam::Vec3;
 use rayon::prelude::*;
 
+use super::bvh::TraversalStack;
 use super::film::{Film, TileSums};
 use super::media::MediaStack;
 use super::optics::{reflect, refract};
@@ -160,6 +161,7 @@ struct Worker<'a> {
     /// deepest, and depths run from 1 to `max_depth`: at most `max_depth + 1` rays.
     spill: Vec<ObjectRay>,
     sums: TileSums,
+    stack: TraversalStack,
     stats: RayStats,
     /// Rays traced but not yet added to the shared count.
     unreported: u64,
@@ -184,6 +186,7 @@ impl<'a> Worker<'a> {
             lights: RingQueue::new(capacity),
             spill: Vec::with_capacity((scene.max_depth as usize).saturating_add(1).min(64)),
             sums: TileSums::default(),
+            stack: TraversalStack::default(),
             stats: RayStats::default(),
             unreported: 0,
             since_progress: 0,
@@ -257,13 +260,16 @@ impl<'a> Worker<'a> {
         let pixel = (i / samples) as u32;
         let sample = (i % samples) as u32;
         let (lx, ly) = (pixel % self.tile.w, pixel / self.tile.w);
+        // Normalised in f32: an f64 square root and division per eye ray measured 10%.
         let d = self
             .scene
             .camera
-            .direction(self.tile.x0 + lx, self.tile.y0 + ly, sample);
+            .direction_unnormalized(self.tile.x0 + lx, self.tile.y0 + ly, sample)
+            .as_vec3()
+            .normalize();
         ObjectRay {
             o: Vec3::ZERO,
-            d: d.as_vec3(),
+            d,
             w: Vec3::ONE,
             pixel,
             depth: 0,
@@ -305,7 +311,7 @@ impl<'a> Worker<'a> {
     fn trace_object(&mut self, ray: ObjectRay) {
         self.count_ray();
         let scene = self.scene;
-        let Some(hit) = scene.closest_hit(ray.o, ray.d) else {
+        let Some(hit) = scene.closest_hit_with(ray.o, ray.d, &mut self.stack) else {
             self.sums.add(ray.pixel, ray.w * scene.background);
             return;
         };
@@ -392,18 +398,12 @@ impl<'a> Worker<'a> {
                 self.sums.add(ray.pixel, contribution);
                 continue;
             }
-            let o = spawn_origin(scene.spawn, sp.p, sp.error, n_f, ls.l);
-            let (d, t_max) = if light.directional {
-                (ls.l, f32::INFINITY)
-            } else {
-                let to = light.position - o;
-                let dist = to.length();
-                (to / dist, dist * SHADOW_T_FACTOR)
-            };
+            // The direction and distance from the hit point serve for the offset origin too: the
+            // offset is orders of magnitude below the 2^-16 relative margin before the light.
             self.push_light(LightRay {
-                o,
-                d,
-                t_max,
+                o: spawn_origin(scene.spawn, sp.p, sp.error, n_f, ls.l),
+                d: ls.l,
+                t_max: ls.distance * SHADOW_T_FACTOR,
                 w_max,
                 contribution,
                 pixel: ray.pixel,
@@ -463,7 +463,10 @@ impl<'a> Worker<'a> {
     fn drain_lights(&mut self) {
         while let Some(ray) = self.lights.pop() {
             self.count_ray();
-            match self.scene.transmittance(ray.o, ray.d, ray.t_max, ray.w_max) {
+            let shadow =
+                self.scene
+                    .transmittance_with(ray.o, ray.d, ray.t_max, ray.w_max, &mut self.stack);
+            match shadow {
                 Shadow::Clear(t) => self.sums.add(ray.pixel, t * ray.contribution),
                 Shadow::Blocked => self.stats.blocked += 1,
             }

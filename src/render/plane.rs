@@ -26,13 +26,14 @@ pub fn hit(o: DVec3, d: DVec3, normal: DVec3, offset: f64, t_max: f64) -> Option
 /// rounding to f32 plus `γ64(16)·(|offset| + |p|∞)` for the f64 arithmetic.
 pub fn surface_point(o: DVec3, d: DVec3, t: f64, normal: DVec3, offset: f64) -> SurfacePoint {
     let raw = o + t * d;
-    // Project along the normal onto n·p = offset (n may be unit only to f32 precision).
-    let p64 = raw - ((normal.dot(raw) - offset) / normal.dot(normal)) * normal;
+    // Project along the normal onto n·p = offset. `normal` is unit to f32 precision, so not
+    // dividing by n·n leaves a residual 2^-23 times the (already tiny) raw residual.
+    let p64 = raw - (normal.dot(raw) - offset) * normal;
     let p = p64.as_vec3();
     let far = (offset.abs() + p64.abs().max_element()) as f32;
     SurfacePoint {
         p,
-        n: normal.normalize().as_vec3(),
+        n: normal.as_vec3(),
         error: gamma32(4) * p.abs() + Vec3::splat(gamma64(16) as f32 * far),
     }
 }

@@ -7,7 +7,7 @@
 
 use glam::{DVec3, Vec3};
 
-use super::bvh::{Aabb, BoxRay, Bvh, Visit};
+use super::bvh::{Aabb, BoxRay, Bvh, TraversalStack, Visit};
 use super::camera::PinholeCamera;
 use super::light::PreparedLight;
 use super::media::MediaStack;
@@ -292,8 +292,13 @@ impl PreparedScene {
     }
 
     /// The nearest hit with `t > 0`; rays with NaN or infinite components miss.
-    #[inline]
     pub fn closest_hit(&self, o: Vec3, d: Vec3) -> Option<Hit> {
+        self.closest_hit_with(o, d, &mut TraversalStack::default())
+    }
+
+    /// [`PreparedScene::closest_hit`] with a caller-kept traversal stack.
+    #[inline]
+    pub fn closest_hit_with(&self, o: Vec3, d: Vec3, stack: &mut TraversalStack) -> Option<Hit> {
         if !(o.is_finite() && d.is_finite()) {
             return None;
         }
@@ -312,20 +317,21 @@ impl PreparedScene {
         }
         let s = &self.spheres;
         let ray = BoxRay::new(o, d);
-        self.bvh.traverse(&ray, t_max as f32, |first, count| {
-            for i in first..first + count {
-                let c = s.center(i);
-                if let Some(t) = sphere::nearest(o64, d64, c, s.r[i].into(), t_max) {
-                    t_max = t;
-                    best = Some(Hit {
-                        t,
-                        object: i as u32,
-                    });
+        self.bvh
+            .traverse(&ray, t_max as f32, stack, |first, count| {
+                for i in first..first + count {
+                    let c = s.center(i);
+                    if let Some(t) = sphere::nearest(o64, d64, c, s.r[i].into(), t_max) {
+                        t_max = t;
+                        best = Some(Hit {
+                            t,
+                            object: i as u32,
+                        });
+                    }
                 }
-            }
-            // Boxes are tested in f32: round the limit up so a closer hit is never pruned.
-            Visit::Continue(round_up_f32(t_max))
-        });
+                // Boxes are tested in f32: round the limit up so a closer hit is never pruned.
+                Visit::Continue(round_up_f32(t_max))
+            });
         best
     }
 
@@ -347,8 +353,20 @@ impl PreparedScene {
     /// Walks a light ray over `(0, t_max)`: each object whose surface it crosses multiplies the
     /// transmission by its transparency once; an opaque object, or `T · w_max < cutoff` after a
     /// crossing, blocks it.
-    #[inline]
     pub fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32, w_max: f32) -> Shadow {
+        self.transmittance_with(o, d, t_max, w_max, &mut TraversalStack::default())
+    }
+
+    /// [`PreparedScene::transmittance`] with a caller-kept traversal stack.
+    #[inline]
+    pub fn transmittance_with(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        t_max: f32,
+        w_max: f32,
+        stack: &mut TraversalStack,
+    ) -> Shadow {
         if !(o.is_finite() && d.is_finite()) {
             return Shadow::Clear(1.0);
         }
@@ -372,7 +390,7 @@ impl PreparedScene {
         }
         let s = &self.spheres;
         let ray = BoxRay::new(o, d);
-        self.bvh.traverse(&ray, t_max, |first, count| {
+        self.bvh.traverse(&ray, t_max, stack, |first, count| {
             for i in first..first + count {
                 if sphere::crosses(o64, d64, s.center(i), s.r[i].into(), limit)
                     && !cross(self.materials[s.material[i] as usize].transparency)

@@ -33,7 +33,7 @@ impl From<Epsilon> for Spawn {
 /// pbrt-v4 `OffsetRayOrigin` (src/pbrt/ray.h): move `p` along `n` by `d = |n|·error` to the side
 /// `w` leaves towards, then round each moved component one more float away, so the rounding of
 /// the addition cannot pull the origin back inside the error box.
-#[inline]
+#[inline(always)]
 pub fn offset_ray_origin(p: Vec3, error: Vec3, n: Vec3, w: Vec3) -> Vec3 {
     let d = n.abs().dot(error);
     let mut offset = d * n;
@@ -53,7 +53,7 @@ pub fn offset_ray_origin(p: Vec3, error: Vec3, n: Vec3, w: Vec3) -> Vec3 {
 
 /// The origin of a ray leaving the surface point `p` (normal `n`, error bound `error`) in
 /// direction `w`.
-#[inline]
+#[inline(always)]
 pub fn spawn_origin(spawn: Spawn, p: Vec3, error: Vec3, n: Vec3, w: Vec3) -> Vec3 {
     match spawn {
         Spawn::Auto => offset_ray_origin(p, error, n, w),

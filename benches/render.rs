@@ -1,0 +1,57 @@
+//! Render-phase benchmark: model1 and model2 at 1920×1080, 1 sample, depth 5 (issue 3).
+//!
+//! `cargo bench --bench render` prints Mrays/s from one timed render per scene, then lets
+//! criterion measure the render phase (scene preparation included, PNG writing excluded).
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rayq::render::{Film, RenderOptions, render};
+use rayq::scene::Scene;
+
+#[path = "../tests/scenes.rs"]
+#[allow(dead_code)]
+mod scenes;
+
+fn full_hd(mut scene: Scene) -> Scene {
+    scene.settings.width = 1920;
+    scene.settings.height = 1080;
+    scene.settings.samples = 1;
+    scene.settings.max_depth = 5;
+    scene
+}
+
+fn bench(c: &mut Criterion) {
+    let options = RenderOptions::default();
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let mut group = c.benchmark_group("render 1920x1080");
+    group.sample_size(10);
+    for (name, scene) in [
+        ("model1", full_hd(scenes::model1(1, 1))),
+        ("model2", full_hd(scenes::model2(1, 1))),
+    ] {
+        let film = Film::for_scene(&scene);
+        let start = Instant::now();
+        let stats = render(&scene, &options, &film, &cancel, &|_| {}).unwrap();
+        let secs = start.elapsed().as_secs_f64();
+        println!(
+            "{name}: {:.3} s, {} rays ({} eye, {} reflection, {} refraction, {} light, {} blocked), {:.1} Mrays/s",
+            secs,
+            stats.total(),
+            stats.eye,
+            stats.reflection,
+            stats.refraction,
+            stats.light,
+            stats.blocked,
+            stats.total() as f64 / secs / 1e6
+        );
+        group.bench_function(name, |b| {
+            b.iter(|| render(black_box(&scene), &options, &film, &cancel, &|_| {}).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
