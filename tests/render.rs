@@ -241,15 +241,45 @@ fn total_internal_reflection_at_a_known_angle() {
 #[test]
 fn model1_matches_the_reference() {
     let scene = model1(160, 120);
-    let p = psnr(&as_f64(&quick(&scene)), &reference_f64(&scene));
+    let (fast, oracle) = (as_f64(&quick(&scene)), reference_f64(&scene));
+    let p = psnr(&fast, &oracle);
     assert!(p >= 50.0, "PSNR {p} dB");
+    // Issue 4's criterion too: at most 0.1% of pixels off by more than 1/255.
+    let off = fast
+        .chunks(3)
+        .zip(oracle.chunks(3))
+        .filter(|(a, b)| {
+            a.iter()
+                .zip(b.iter())
+                .any(|(x, y)| (x - y).abs() > 1.0 / 255.0)
+        })
+        .count();
+    assert!(
+        off * 1000 <= 160 * 120,
+        "{off} pixels off by more than 1/255"
+    );
 }
 
 #[test]
 fn model2_matches_the_reference() {
     let scene = model2(160, 120);
-    let p = psnr(&as_f64(&quick(&scene)), &reference_f64(&scene));
+    let (fast, oracle) = (as_f64(&quick(&scene)), reference_f64(&scene));
+    let p = psnr(&fast, &oracle);
     assert!(p >= 50.0, "PSNR {p} dB");
+    // Issue 4's criterion too: at most 0.1% of pixels off by more than 1/255.
+    let off = fast
+        .chunks(3)
+        .zip(oracle.chunks(3))
+        .filter(|(a, b)| {
+            a.iter()
+                .zip(b.iter())
+                .any(|(x, y)| (x - y).abs() > 1.0 / 255.0)
+        })
+        .count();
+    assert!(
+        off * 1000 <= 160 * 120,
+        "{off} pixels off by more than 1/255"
+    );
 }
 
 #[test]
@@ -556,4 +586,196 @@ fn output_errors_leave_existing_files_alone() {
         .collect();
     assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A floor seen from above at the point `target`, lit by `light` only; diffuse 0.5, no ambient.
+fn floor_point(target: DVec3, light: Light) -> Scene {
+    let mut scene = empty(1, 1);
+    let m = add_material(
+        &mut scene,
+        Material {
+            ambient: DVec3::ZERO,
+            diffuse: DVec3::splat(0.5),
+            ..Material::default()
+        },
+    );
+    scene.planes.push(Plane {
+        normal: DVec3::Y,
+        offset: 0.0,
+        material: m,
+    });
+    scene.camera = Camera {
+        eye: DVec3::new(0.0, 5.0, -1.0),
+        look_at: target,
+        up: DVec3::Y,
+        fov: 5.0,
+    };
+    scene.lights.push(light);
+    scene
+}
+
+/// Spot at (0, 4, 0) pointing down, cutoff 30°, exponent 2. At (2, 0, 0): the direction to the
+/// point is (2, −4, 0)/√20, cos a = 4/√20 (26.6°, inside), spot = cos² a = 0.8, N·L = 4/√20,
+/// value = 0.8 · 0.894427191 · 0.5 = 0.357770876. At (3, 0, 0) the angle is 36.9°: dark.
+#[test]
+fn spot_light_cone_by_hand() {
+    let spot = |target| {
+        floor_point(
+            target,
+            Light {
+                kind: LightKind::Spot {
+                    position: DVec3::new(0.0, 4.0, 0.0),
+                    direction: -DVec3::Y,
+                    cutoff: 30.0,
+                    exponent: 2.0,
+                    attenuation: DVec3::new(1.0, 0.0, 0.0),
+                },
+                ambient: DVec3::ZERO,
+                diffuse: DVec3::ONE,
+                specular: DVec3::ZERO,
+            },
+        )
+    };
+    let inside = spot(DVec3::new(2.0, 0.0, 0.0));
+    assert_close(
+        quick(&inside).pixel(0, 0),
+        [0.357_770_876; 3],
+        1e-6,
+        "inside",
+    );
+    assert!((reference::render(&inside).pixel(0, 0).x - 0.357_770_876).abs() < 1e-9);
+    let outside = spot(DVec3::new(3.0, 0.0, 0.0));
+    assert_eq!(quick(&outside).pixel(0, 0), [0.0; 3]);
+    assert_eq!(reference::render(&outside).pixel(0, 0), DVec3::ZERO);
+}
+
+/// A directional light travelling along (−1, −1, 0)/√2: N·L = 1/√2 everywhere on the floor, no
+/// attenuation: 0.5/√2 = 0.353553391; an opaque sphere in its path shadows the point fully.
+#[test]
+fn directional_light_by_hand() {
+    let light = Light {
+        kind: LightKind::Directional {
+            direction: DVec3::new(-1.0, -1.0, 0.0).normalize(),
+        },
+        ambient: DVec3::ZERO,
+        diffuse: DVec3::ONE,
+        specular: DVec3::ZERO,
+    };
+    let mut scene = floor_point(DVec3::new(0.5, 0.0, 0.5), light);
+    assert_close(quick(&scene).pixel(0, 0), [0.353_553_391; 3], 1e-6, "lit");
+    let m = add_material(&mut scene, Material::default());
+    scene.spheres.push(Sphere {
+        center: DVec3::new(50.5, 50.0, 0.5),
+        radius: 1.0,
+        material: m,
+    });
+    assert_eq!(quick(&scene).pixel(0, 0), [0.0; 3]);
+    assert_eq!(reference::render(&scene).pixel(0, 0), DVec3::ZERO);
+}
+
+/// Every light kind, specular highlights and attenuation together, against the reference.
+#[test]
+fn all_light_kinds_match_the_reference() {
+    let mut scene = model2(160, 120);
+    scene.lights = vec![
+        Light {
+            kind: LightKind::Spot {
+                position: DVec3::new(2.0, 6.0, -3.0),
+                direction: DVec3::new(-0.3, -1.0, 0.5).normalize(),
+                cutoff: 35.0,
+                exponent: 8.0,
+                attenuation: DVec3::new(0.5, 0.05, 0.01),
+            },
+            ambient: DVec3::splat(0.05),
+            diffuse: DVec3::new(0.9, 0.8, 0.6),
+            specular: DVec3::ONE,
+        },
+        Light {
+            kind: LightKind::Directional {
+                direction: DVec3::new(0.4, -1.0, 0.3).normalize(),
+            },
+            ambient: DVec3::ZERO,
+            diffuse: DVec3::splat(0.3),
+            specular: DVec3::splat(0.3),
+        },
+        point_light(DVec3::new(-6.0, 4.0, -4.0), DVec3::new(0.2, 0.3, 0.5)),
+    ];
+    let p = psnr(&as_f64(&quick(&scene)), &reference_f64(&scene));
+    assert!(p >= 50.0, "PSNR {p} dB");
+}
+
+/// Nested media against the reference: the eye inside a big glass sphere, looking at water
+/// holding glass holding an air bubble, over a transparent (water) floor half-space.
+#[test]
+fn nested_media_match_the_reference() {
+    let mut scene = model2(160, 120);
+    scene.spheres.clear();
+    let dielectric = |scene: &mut Scene, ior: f64| {
+        add_material(
+            scene,
+            Material {
+                ambient: DVec3::ZERO,
+                diffuse: DVec3::splat(0.05),
+                specular: DVec3::splat(0.5),
+                shininess: 50.0,
+                reflectivity: 0.1,
+                transparency: 0.85,
+                ior,
+                ..Material::default()
+            },
+        )
+    };
+    let glass = dielectric(&mut scene, 1.5);
+    let water = dielectric(&mut scene, 1.33);
+    let air = dielectric(&mut scene, 1.0);
+    let red = add_material(
+        &mut scene,
+        Material {
+            diffuse: DVec3::new(0.8, 0.1, 0.1),
+            ..Material::default()
+        },
+    );
+    for (center, radius, m) in [
+        (DVec3::new(0.0, 2.0, -8.0), 3.0, glass),
+        (DVec3::new(0.0, 1.2, 0.0), 1.2, water),
+        (DVec3::new(0.1, 1.2, 0.0), 0.8, glass),
+        (DVec3::new(0.2, 1.3, 0.0), 0.3, air),
+        (DVec3::new(1.8, 0.8, 2.0), 0.8, red),
+    ] {
+        scene.spheres.push(Sphere {
+            center,
+            radius,
+            material: m,
+        });
+    }
+    scene.settings.max_depth = 8;
+    let p = psnr(&as_f64(&quick(&scene)), &reference_f64(&scene));
+    assert!(p >= 50.0, "PSNR {p} dB");
+    // The order of the objects does not matter.
+    let mut permuted = scene.clone();
+    permuted.spheres.reverse();
+    let (a, b) = (quick(&scene).to_rgb8(), quick(&permuted).to_rgb8());
+    let off = a
+        .iter()
+        .zip(&b)
+        .filter(|(x, y)| x.abs_diff(**y) > 1)
+        .count();
+    assert!(
+        off * 1000 <= a.len(),
+        "{off} channels differ after permuting"
+    );
+}
+
+/// A user epsilon replaces the automatic offset: small ones agree with the reference, a huge
+/// one visibly moves secondary rays.
+#[test]
+fn fixed_epsilon_overrides_auto() {
+    let mut scene = model1(160, 120);
+    scene.settings.epsilon = rayq::scene::Epsilon::Fixed(1e-4);
+    let p = psnr(&as_f64(&quick(&scene)), &reference_f64(&scene));
+    assert!(p >= 45.0, "PSNR {p} dB");
+    let auto = quick(&model1(160, 120));
+    scene.settings.epsilon = rayq::scene::Epsilon::Fixed(0.5);
+    let p = psnr(&as_f64(&quick(&scene)), &as_f64(&auto));
+    assert!(p < 40.0, "a 0.5 offset changed little: {p} dB");
 }

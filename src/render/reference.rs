@@ -2,6 +2,12 @@
 //! tiles, no BVH, and its own naive intersection code; the same equation and semantics as the
 //! queue renderer (cutoff, depth, media stack, toggles, sample positions). Obviously correct
 //! rather than fast.
+//!
+//! It avoids self-intersection without any offset, by geometry: a secondary ray starts exactly
+//! at the hit point and knows the object it leaves. A ray leaving a plane never meets it again; a
+//! ray leaving a sphere outwards never meets it again, and one going inwards meets it only at
+//! the far root. (A relative offset of 2^-40·|p| was tried first and failed: near-grazing hits,
+//! where the textbook root loses precision, re-hit their own sphere.)
 
 use glam::DVec3;
 
@@ -27,10 +33,6 @@ impl ReferenceImage {
     }
 }
 
-/// Spawned origins move `2^-40 · (|p|∞ + object size)` along the normal: relative (so scaling
-/// by 2^k scales it exactly) and about 2^13 times the f64 rounding error of the hit point.
-const SPAWN_SCALE: f64 = 1.0 / (1u64 << 40) as f64;
-
 /// Light rays stop at this fraction of the distance to a positional light, as in the queue
 /// renderer (`spawn::SHADOW_T_FACTOR`).
 const SHADOW_T_FACTOR: f64 = 1.0 - 1.0 / 65536.0;
@@ -48,7 +50,7 @@ pub fn render(scene: &Scene) -> ReferenceImage {
             let mut sum = DVec3::ZERO;
             for k in 0..samples {
                 let d = camera.direction(x, y, k);
-                sum += tracer.trace(scene.camera.eye, d, DVec3::ONE, 0, &eye_media);
+                sum += tracer.trace(scene.camera.eye, d, None, DVec3::ONE, 0, &eye_media);
             }
             rgb.push(sum / f64::from(samples));
         }
@@ -64,12 +66,11 @@ struct Tracer<'a> {
     scene: &'a Scene,
 }
 
-/// A hit: object id (spheres, then planes), point, outward normal, spawn offset.
+/// A hit: object id (spheres, then planes), point, outward normal.
 struct Hit {
     object: usize,
     p: DVec3,
     n: DVec3,
-    offset: f64,
 }
 
 impl Tracer<'_> {
@@ -110,16 +111,27 @@ impl Tracer<'_> {
     }
 
     /// Every surface crossing of the ray in `(0, t_max)`: `(t, object)`, several per sphere.
-    fn crossings(&self, o: DVec3, d: DVec3, t_max: f64) -> Vec<(f64, usize)> {
+    /// `from` is the object the ray starts on (see the module comment).
+    fn crossings(&self, o: DVec3, d: DVec3, t_max: f64, from: Option<usize>) -> Vec<(f64, usize)> {
         let mut out = Vec::new();
         let inside = |t: f64| t > 0.0 && t < t_max;
         for (i, s) in self.scene.spheres.iter().enumerate() {
             if let Some((t0, t1)) = Self::sphere_roots(o, d, s.center, s.radius) {
+                if from == Some(i) {
+                    // Inwards (towards the centre): only the exit; outwards: nothing.
+                    if d.dot(o - s.center) < 0.0 && inside(t1) {
+                        out.push((t1, i));
+                    }
+                    continue;
+                }
                 out.extend([t0, t1].into_iter().filter(|&t| inside(t)).map(|t| (t, i)));
             }
         }
         let ns = self.scene.spheres.len();
         for (j, p) in self.scene.planes.iter().enumerate() {
+            if from == Some(ns + j) {
+                continue;
+            }
             if let Some(t) = Self::plane_t(o, d, p.normal, p.offset).filter(|&t| inside(t)) {
                 out.push((t, ns + j));
             }
@@ -127,29 +139,23 @@ impl Tracer<'_> {
         out
     }
 
-    fn nearest(&self, o: DVec3, d: DVec3) -> Option<Hit> {
+    fn nearest(&self, o: DVec3, d: DVec3, from: Option<usize>) -> Option<Hit> {
         if !(o.is_finite() && d.is_finite()) {
             return None;
         }
         let (t, object) = self
-            .crossings(o, d, f64::INFINITY)
+            .crossings(o, d, f64::INFINITY, from)
             .into_iter()
             .min_by(|a, b| a.0.total_cmp(&b.0))?;
         let p = o + t * d;
         let ns = self.scene.spheres.len();
-        let (n, size) = if object < ns {
+        let n = if object < ns {
             let s = &self.scene.spheres[object];
-            ((p - s.center) / s.radius, s.radius)
+            (p - s.center) / s.radius
         } else {
-            let pl = &self.scene.planes[object - ns];
-            (pl.normal, pl.offset.abs())
+            self.scene.planes[object - ns].normal
         };
-        Some(Hit {
-            object,
-            p,
-            n,
-            offset: SPAWN_SCALE * (p.abs().max_element() + size),
-        })
+        Some(Hit { object, p, n })
     }
 
     /// The transparent objects containing `point`, outermost first (planes, then spheres by
@@ -184,23 +190,24 @@ impl Tracer<'_> {
     }
 
     /// The colour a ray of weight `w` adds to its pixel, its descendants included.
-    fn trace(&self, o: DVec3, d: DVec3, w: DVec3, depth: u32, media: &[usize]) -> DVec3 {
+    fn trace(
+        &self,
+        o: DVec3,
+        d: DVec3,
+        from: Option<usize>,
+        w: DVec3,
+        depth: u32,
+        media: &[usize],
+    ) -> DVec3 {
         let s = &self.scene.settings;
-        let Some(hit) = self.nearest(o, d) else {
+        let Some(hit) = self.nearest(o, d, from) else {
             return w * s.background;
         };
         let m = self.material(hit.object);
         let entering = d.dot(hit.n) < 0.0;
         let n_f = if entering { hit.n } else { -hit.n };
-        let spawn = |dir: DVec3| {
-            if dir.dot(n_f) < 0.0 {
-                hit.p - hit.offset * n_f
-            } else {
-                hit.p + hit.offset * n_f
-            }
-        };
         let mut color = if s.lighting {
-            w * self.local(&hit, d, n_f, &m, w, &spawn)
+            w * self.local(&hit, d, n_f, &m, w)
         } else {
             w * m.diffuse
         };
@@ -210,7 +217,14 @@ impl Tracer<'_> {
         let passes = |w: DVec3| w.max_element() > 0.0 && w.max_element() >= s.cutoff;
         if s.reflections && m.reflectivity > 0.0 && passes(w * m.reflectivity) {
             let r = d - 2.0 * d.dot(n_f) * n_f;
-            color += self.trace(spawn(r), r, w * m.reflectivity, depth + 1, media);
+            color += self.trace(
+                hit.p,
+                r,
+                Some(hit.object),
+                w * m.reflectivity,
+                depth + 1,
+                media,
+            );
         }
         if s.refractions && m.transparency > 0.0 && passes(w * m.transparency) {
             let mut inner = media.to_vec();
@@ -244,22 +258,15 @@ impl Tracer<'_> {
                     inner,
                 )
             };
-            color += self.trace(spawn(dir), dir, w * m.transparency, depth + 1, &next);
+            let wt = w * m.transparency;
+            color += self.trace(hit.p, dir, Some(hit.object), wt, depth + 1, &next);
         }
         color
     }
 
     /// Emission, ambient and every light's OpenGL term at a hit, before the ray's weight
     /// (the weight is only used for the light rays' cutoff).
-    fn local(
-        &self,
-        hit: &Hit,
-        d: DVec3,
-        n_f: DVec3,
-        m: &Material,
-        w: DVec3,
-        spawn: &dyn Fn(DVec3) -> DVec3,
-    ) -> DVec3 {
+    fn local(&self, hit: &Hit, d: DVec3, n_f: DVec3, m: &Material, w: DVec3) -> DVec3 {
         let s = &self.scene.settings;
         let mut c = m.emission + s.ambient * m.ambient;
         let v = -d;
@@ -306,15 +313,9 @@ impl Tracer<'_> {
             let lit =
                 nl * light.diffuse * m.diffuse + nh.powf(m.shininess) * light.specular * m.specular;
             let t = if s.shadows {
-                let o = spawn(l);
-                let (dir, t_max) = match position {
-                    Some(position) => {
-                        let to = position - o;
-                        (to.normalize(), to.length() * SHADOW_T_FACTOR)
-                    }
-                    None => (l, f64::INFINITY),
-                };
-                self.transmission(o, dir, t_max, w.max_element())
+                let t_max =
+                    position.map_or(f64::INFINITY, |q| (q - hit.p).length() * SHADOW_T_FACTOR);
+                self.transmission(hit.p, l, t_max, hit.object, w.max_element())
             } else {
                 1.0
             };
@@ -325,9 +326,9 @@ impl Tracer<'_> {
 
     /// Light ray transmission: each object crossed multiplies by its transparency once; opaque
     /// objects and transmission below the cutoff give 0.
-    fn transmission(&self, o: DVec3, d: DVec3, t_max: f64, w_max: f64) -> f64 {
+    fn transmission(&self, o: DVec3, d: DVec3, t_max: f64, from: usize, w_max: f64) -> f64 {
         let mut objects: Vec<usize> = self
-            .crossings(o, d, t_max)
+            .crossings(o, d, t_max, Some(from))
             .into_iter()
             .map(|c| c.1)
             .collect();
