@@ -8,6 +8,7 @@ pub mod check;
 pub mod cli;
 pub mod diag;
 pub mod lower;
+pub mod render;
 pub mod scene;
 pub mod source;
 pub mod syntax;

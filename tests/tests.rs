@@ -2,5 +2,8 @@
 
 mod check;
 mod cli;
+mod numerics;
 mod parse;
+mod render;
 mod robust;
+mod scenes;
