@@ -16,6 +16,7 @@ fn rayq(args: &[&str], stdin: &str) -> (u8, String, String) {
         stdout: &mut out,
         stderr: &mut err,
         style: Style::Plain,
+        terminal: false,
     };
     let mut argv = vec!["rayq"];
     argv.extend_from_slice(args);
@@ -158,4 +159,127 @@ fn the_binary_uses_the_same_exit_codes() {
     assert_eq!(bad.status.code(), Some(0));
     let usage = Command::new(exe).arg("--bogus").output().unwrap();
     assert_eq!(usage.status.code(), Some(2));
+}
+
+const SMALL: &str = "render { width: 16, height: 12 }\n\
+    camera { eye: (0, 0, -5), look_at: (0, 0, 0) }\n\
+    light point { position: (5, 5, -5) }\n\
+    sphere { center: (0, 0, 0), radius: 1 }\n";
+
+#[test]
+fn render_writes_png_ppm_exr_and_hdr() {
+    let dir = temp_dir("render");
+    let scene_path = dir.join("s.scene");
+    std::fs::write(&scene_path, SMALL).unwrap();
+    for ext in ["png", "ppm", "exr", "hdr"] {
+        let out = dir.join(format!("out.{ext}"));
+        let (status, _, err) = rayq(
+            &[
+                "render",
+                &scene_path.display().to_string(),
+                "-o",
+                &out.display().to_string(),
+            ],
+            "",
+        );
+        assert_eq!(status, 0, "{ext}: {err}");
+        let bytes = std::fs::read(&out).unwrap();
+        // Each format's magic number, as its specification gives it.
+        let magic: &[u8] = match ext {
+            "png" => b"\x89PNG\r\n\x1a\n",
+            "ppm" => b"P6",
+            "exr" => &[0x76, 0x2f, 0x31, 0x01],
+            _ => b"#?RADIANCE",
+        };
+        assert!(bytes.starts_with(magic), "{ext} magic");
+    }
+    // The PNG decodes to the flag-less size of the scene's render block.
+    let png = image::open(dir.join("out.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (16, 12));
+    // Only the outputs are in the folder: no temporary files left behind.
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["out.exr", "out.hdr", "out.png", "out.ppm", "s.scene"]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn render_flags_override_the_scene() {
+    let dir = temp_dir("flags");
+    let out = dir.join("o.png");
+    let (status, _, err) = rayq(
+        &[
+            "render",
+            "-",
+            "-o",
+            &out.display().to_string(),
+            "--width",
+            "8",
+            "--height",
+            "4",
+            "--stats",
+        ],
+        SMALL,
+    );
+    assert_eq!(status, 0, "{err}");
+    let png = image::open(&out).unwrap();
+    assert_eq!((png.width(), png.height()), (8, 4));
+    // --stats counts one eye ray per pixel at 1 sample.
+    assert!(err.contains("32 eye"), "{err}");
+    assert!(err.contains("Mrays/s"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_broken_scene_exits_1_and_leaves_the_output_alone() {
+    let dir = temp_dir("broken");
+    let out = dir.join("keep.png");
+    std::fs::write(&out, b"previous image").unwrap();
+    let (status, _, err) = rayq(
+        &["render", "-", "-o", &out.display().to_string()],
+        "sphere { center: (0, 0, 0), radius: -1 }",
+    );
+    assert_eq!(status, 1);
+    assert!(err.contains("rayq::check::out_of_range"), "{err}");
+    assert_eq!(std::fs::read(&out).unwrap(), b"previous image");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn render_usage_errors_exit_2() {
+    let dir = temp_dir("usage");
+    let out = dir.join("x.png").display().to_string();
+    assert_eq!(
+        rayq(&["render", "-", "-o", &out, "--width", "0"], SMALL).0,
+        2
+    );
+    assert_eq!(
+        rayq(&["render", "-", "-o", &out, "--cutoff", "2"], SMALL).0,
+        2
+    );
+    assert_eq!(
+        rayq(&["render", "-", "-o", &out, "--epsilon", "-1"], SMALL).0,
+        2
+    );
+    let (status, _, err) = rayq(
+        &[
+            "render",
+            "-",
+            "-o",
+            &dir.join("x.gif").display().to_string(),
+        ],
+        SMALL,
+    );
+    assert_eq!(status, 2);
+    assert!(err.contains("unknown image format"), "{err}");
+    // An unwritable destination is an I/O error; nothing is left behind.
+    let (status, _, _) = rayq(&["render", "-", "-o", "/nonexistent-dir/x.png"], SMALL);
+    assert_eq!(status, 2);
+    let _ = std::fs::remove_dir_all(&dir);
 }

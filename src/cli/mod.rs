@@ -2,6 +2,7 @@
 //! Everything runs against injected streams, so tests drive it without a process.
 
 mod check;
+mod render;
 
 use std::ffi::OsString;
 use std::io::{IsTerminal, Read, Write};
@@ -31,6 +32,8 @@ pub struct Args {
 enum Command {
     /// Check scene files and print every problem found.
     Check(CheckArgs),
+    /// Render a scene to an image file.
+    Render(render::RenderArgs),
 }
 
 /// `rayq check`
@@ -98,11 +101,14 @@ pub struct Io<'a> {
     pub stderr: &'a mut dyn Write,
     /// How to draw diagnostics on standard error.
     pub style: Style,
+    /// Whether standard error is a terminal (progress bars are drawn only there).
+    pub terminal: bool,
 }
 
 /// Runs `rayq` with the real process streams.
 pub fn main() -> std::process::ExitCode {
-    let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    let terminal = std::io::stderr().is_terminal();
+    let color = terminal && std::env::var_os("NO_COLOR").is_none();
     let mut stdin = std::io::stdin().lock();
     let mut stdout = std::io::stdout().lock();
     let mut stderr = std::io::stderr().lock();
@@ -111,6 +117,7 @@ pub fn main() -> std::process::ExitCode {
         stdout: &mut stdout,
         stderr: &mut stderr,
         style: if color { Style::Color } else { Style::Plain },
+        terminal,
     };
     std::process::ExitCode::from(run(std::env::args_os(), &mut io))
 }
@@ -141,6 +148,10 @@ pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io<'_>) -> u8 {
     };
     match args.command {
         Command::Check(args) => check::run(&args, io),
+        Command::Render(args) => {
+            let terminal = io.terminal;
+            render::run(&args, io, terminal)
+        }
     }
 }
 
