@@ -182,7 +182,7 @@ impl<'s> Checker<'s> {
             }
             (BinOp::Mul, Number(x), Color(c)) | (BinOp::Mul, Color(c), Number(x)) => Color(x * c),
             (BinOp::Mul, Color(x), Color(y)) => Color(x * y),
-            (BinOp::Div, _, Number(0.0)) => {
+            (BinOp::Div, Number(_) | Vector(_) | Color(_), Number(0.0)) => {
                 self.error(
                     Diag::error(Code::DivisionByZero, "division by zero")
                         .with_label(sb, "this is zero")

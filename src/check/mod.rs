@@ -537,9 +537,24 @@ impl<'s> Checker<'s> {
         );
     }
 
-    /// Counts one generated object against the limit.
-    fn count_object(&mut self) {
+    /// Counts one object against the limit (loops are refused before they run; this catches
+    /// objects written out one by one).
+    fn count_object(&mut self, at: Span) {
         self.objects += 1;
+        if self.objects > self.limits.max_objects && self.loop_stack.is_empty() {
+            self.exhausted = true;
+            self.error(
+                Diag::error(
+                    Code::TooManyObjects,
+                    format!(
+                        "the scene has more than {} objects",
+                        self.limits.max_objects
+                    ),
+                )
+                .with_label(at, "one too many")
+                .with_help("raise the limit with `--max-objects`"),
+            );
+        }
     }
 
     /// A whole number for a range bound.
@@ -924,8 +939,9 @@ impl<'s> Checker<'s> {
             );
         } else {
             // Parallel when the sine of the angle between them is negligible.
+            // (or NaN, when `up` is too short to normalise).
             let sin = forward.normalize().cross(camera.up.normalize()).length();
-            if sin < 1e-9 {
+            if sin.is_nan() || sin < 1e-9 {
                 // Suggest the axis least aligned with the view direction.
                 let f = forward.normalize().abs();
                 let suggestion = if f.y < 0.9 { "(0, 1, 0)" } else { "(0, 0, 1)" };
@@ -995,7 +1011,7 @@ impl<'s> Checker<'s> {
                         Code::EnergyGain,
                         format!(
                             "reflectivity and transparency add up to {}",
-                            fmt_num(m.reflectivity + m.transparency)
+                            fmt_num(((m.reflectivity + m.transparency) * 1e6).round() / 1e6)
                         ),
                     )
                     .with_label(r, "reflectivity")
@@ -1031,11 +1047,15 @@ impl<'s> Checker<'s> {
         let Some(f) = self.fields(block, schema, &what) else {
             return;
         };
-        self.count_object();
         let attenuation = f.vector("attenuation").unwrap_or(DVec3::X);
         let position = f.vector("position").unwrap_or(DVec3::ZERO);
         // OpenGL's default spot direction is (0, 0, -1).
-        let direction = f.vector("direction").unwrap_or(DVec3::NEG_Z).normalize();
+        let direction = f.vector("direction").unwrap_or(DVec3::NEG_Z);
+        let Some(direction) = self.unit(direction, f.get("direction"), block.keyword, "direction")
+        else {
+            return;
+        };
+        self.count_object(block.keyword);
         let light_kind = match kind.name {
             "point" => LightKind::Point {
                 position,
@@ -1060,6 +1080,25 @@ impl<'s> Checker<'s> {
         self.out.lights.push((light, at));
     }
 
+    /// Normalises a direction, or reports one too short or too long to normalise in f64.
+    fn unit(&mut self, v: DVec3, field: Option<Field>, keyword: Span, name: &str) -> Option<DVec3> {
+        let length = v.length();
+        let unit = v / length;
+        if length.is_normal() && unit.is_finite() && unit != DVec3::ZERO {
+            return Some(unit);
+        }
+        let span = field.map_or(keyword, |x| x.span);
+        self.error(
+            Diag::error(
+                Code::OutOfRange,
+                format!("`{name}` cannot be normalised to a direction"),
+            )
+            .with_label(span, format!("its length is {}", fmt_num(length)))
+            .with_help("give a direction with components near 1, like (0, 1, 0)"),
+        );
+        None
+    }
+
     fn sphere(&mut self, block: &Block<'s>) {
         let Some(f) = self.fields(block, schema::SPHERE, "`sphere`") else {
             return;
@@ -1067,7 +1106,7 @@ impl<'s> Checker<'s> {
         let (Some(center), Some(radius)) = (f.vector("center"), f.number("radius")) else {
             return;
         };
-        self.count_object();
+        self.count_object(block.keyword);
         self.out.spheres.push(CheckedSphere {
             center,
             radius,
@@ -1080,23 +1119,13 @@ impl<'s> Checker<'s> {
         let Some(f) = self.fields(block, schema::PLANE, "`plane`") else {
             return;
         };
-        let Some(normal) = f.vector("normal") else {
+        let Some(raw_normal) = f.vector("normal") else {
             return;
         };
-        let length = normal.length();
-        if !length.is_normal() {
-            // Non-zero but too small (or large) to normalise in f64.
-            let span = f.get("normal").map(|x| x.span).unwrap_or(block.keyword);
-            self.error(
-                Diag::error(
-                    Code::OutOfRange,
-                    "`normal` is too short to give a direction",
-                )
-                .with_label(span, format!("its length is {}", fmt_num(length))),
-            );
+        let length = raw_normal.length();
+        let Some(normal) = self.unit(raw_normal, f.get("normal"), block.keyword, "normal") else {
             return;
-        }
-        let normal = normal / length;
+        };
         let offset = match (f.get("offset"), f.get("point")) {
             (Some(offset), Some(point)) => {
                 self.error(
@@ -1106,7 +1135,7 @@ impl<'s> Checker<'s> {
                     )
                     .with_label(point.name, "`point` given here")
                     .with_label(offset.name, "`offset` given here")
-                    .with_help("keep one: `offset` is the distance from the origin along `normal`"),
+                    .with_help("keep one: the plane is the points p with `normal · p = offset`, or the one through `point`"),
                 );
                 return;
             }
@@ -1114,7 +1143,7 @@ impl<'s> Checker<'s> {
             (None, Some(_)) => normal.dot(f.vector("point").unwrap_or(DVec3::ZERO)),
             (None, None) => 0.0,
         };
-        self.count_object();
+        self.count_object(block.keyword);
         self.out.planes.push(CheckedPlane {
             normal,
             offset,

@@ -290,7 +290,18 @@ impl<'s> Lexer<'s> {
                         Token::Invalid
                     }
                 }
-                Token::Comment(true) => continue,
+                Token::Comment(true) => {
+                    let text = self.inner.slice();
+                    if let Some(at) = text.find('\u{FFFD}') {
+                        let start = range.start + at;
+                        let end = start
+                            + text[at..]
+                                .find(|c| c != '\u{FFFD}')
+                                .unwrap_or(text.len() - at);
+                        report(stray(self.inner.source(), start..end));
+                    }
+                    continue;
+                }
                 Token::Comment(false) => {
                     report(
                         Diag::error(Code::UnterminatedComment, "unterminated block comment")

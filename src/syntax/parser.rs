@@ -269,6 +269,10 @@ impl<'s> Splitter<'s> {
     /// Whether `kind`, met inside a property block, must begin a new item (so the block was
     /// never closed). `material` followed by `:` is the property, not the item.
     fn begins_item_here(&mut self, kind: Token<'s>) -> bool {
+        // `material: sphere` is a (wrong) value, not a block that lost its `}`.
+        if matches!(self.recent.borrow().ring.back(), Some((_, Token::Colon, _))) {
+            return false;
+        }
         match kind {
             Token::Let => false,
             Token::Material => !matches!(self.peek(1), Some((_, Token::Colon, _))),
@@ -732,6 +736,9 @@ impl<'s> Ctx<'s> {
             let what = match (prev, prev2) {
                 (Some(Token::Colon), Some(Token::Ident(name))) => {
                     format!("expected a value for `{name}`")
+                }
+                (Some(Token::Colon), Some(Token::Material)) => {
+                    "expected a material name".to_string()
                 }
                 (Some(op @ (Token::Plus | Token::Minus | Token::Star | Token::Slash)), _) => {
                     format!("expected a value after `{}`", op.text())
