@@ -38,12 +38,16 @@ fn bundled_scenes_check_clean() {
             let compiled = compile(&source, &CompileOptions::default());
             let all = render_all_human(&compiled.diagnostics, &source, Style::Plain);
             assert!(compiled.scene.is_some(), "{}:\n{all}", path.display());
-            assert_eq!(
-                compiled.diagnostics.iter().count(),
-                0,
-                "{} is not clean:\n{all}",
-                path.display()
-            );
+            // Clean, but for warnings a hard case names as its point (`// expect-warning:`).
+            let mut expected: Vec<&str> = source
+                .text()
+                .lines()
+                .filter_map(|l| l.strip_prefix("// expect-warning: "))
+                .collect();
+            let mut found: Vec<&str> = compiled.diagnostics.iter().map(|d| d.code.as_str()).collect();
+            expected.sort();
+            found.sort();
+            assert_eq!(found, expected, "{} is not clean:\n{all}", path.display());
             checked += 1;
         }
     }
