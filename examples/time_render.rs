@@ -1,5 +1,6 @@
 //! Times the render phase of model1 and model2 at 1920×1080 (min of N runs, so a busy machine
-//! disturbs it less than a mean): `cargo run --release --example time_render [threads] [runs]`.
+//! disturbs it less than a mean):
+//! `cargo run --release --example time_render [threads] [runs] [queue_capacity]`.
 
 use std::time::Instant;
 
@@ -13,10 +14,13 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let threads = args.next().and_then(|a| a.parse().ok());
     let runs: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(5);
-    let options = RenderOptions {
+    let mut options = RenderOptions {
         threads,
         ..RenderOptions::default()
     };
+    if let Some(capacity) = args.next().and_then(|a| a.parse().ok()) {
+        options.queue_capacity = capacity;
+    }
     let cancel = std::sync::atomic::AtomicBool::new(false);
     for (name, mut scene) in [
         ("model1", scenes::model1(1920, 1080)),

@@ -7,7 +7,7 @@
 //! never rejects a ray that hits its contents. Every quantity is a ratio or a comparison of
 //! lengths, so the tree of a scene scaled by 2^k is the same tree.
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec3, Vec3A};
 
 use super::sphere::gamma32;
 
@@ -75,10 +75,12 @@ fn round_up(x: f64) -> f32 {
 }
 
 /// A flattened node: a leaf holds `count > 0` primitives from `first`; an interior node's first
-/// child is the next node and its second child is `first`, split along `axis`.
+/// child is the next node and its second child is `first`, split along `axis`. The box is kept
+/// in SIMD vectors: the slab test then takes one vector operation per step for all three axes.
 #[derive(Clone, Copy, Debug)]
 struct Node {
-    bounds: Aabb,
+    min: Vec3A,
+    max: Vec3A,
     first: u32,
     count: u16,
     axis: u16,
@@ -95,40 +97,48 @@ pub struct Bvh {
 /// A ray prepared for box tests.
 #[derive(Clone, Copy, Debug)]
 pub struct BoxRay {
-    o: Vec3,
-    inv_d: Vec3,
+    o: Vec3A,
+    inv_d: Vec3A,
     neg: [bool; 3],
 }
 
 impl BoxRay {
-    /// From an origin and a direction (zero components give infinite inverses).
+    /// From a finite origin and direction.
+    ///
+    /// A zero direction component would give an infinite inverse and `0 · ∞ = NaN` for an
+    /// origin on a slab; `f32::MAX` with the same sign instead keeps every product a number, so
+    /// the vector min/max below never see NaN (their NaN rules differ between SSE and scalar
+    /// code). The test stays conservative: a ray parallel to a slab it lies outside of gets a
+    /// finite positive entry distance instead of +∞, so at worst a box is visited needlessly.
     #[inline]
     pub fn new(o: Vec3, d: Vec3) -> Self {
+        let inv = |x: f32| {
+            let r = 1.0 / x;
+            if r.is_finite() {
+                r
+            } else {
+                f32::MAX.copysign(x)
+            }
+        };
         BoxRay {
-            o,
-            inv_d: d.recip(),
+            o: o.into(),
+            inv_d: Vec3A::new(inv(d.x), inv(d.y), inv(d.z)),
             neg: [d.x < 0.0, d.y < 0.0, d.z < 0.0],
         }
     }
 
-    /// Whether the ray meets the box within `(0, t_max)`, conservatively (pbrt-v4
-    /// `Bounds3::IntersectP`). `x > y ? x : y` keeps the old bound when a product is NaN
-    /// (an origin on a slab with a zero direction component), which only widens the test.
+    /// Whether the ray meets the box within `(0, t_max)`, conservatively: the far distance is
+    /// widened by `1 + 2γ(3)` to cover the rounding of the slab distances (pbrt-v4
+    /// `Bounds3::IntersectP`).
     #[inline(always)]
-    fn hits(&self, b: &Aabb, t_max: f32) -> bool {
-        let mut t0 = 0.0f32;
-        let mut t1 = t_max;
-        for i in 0..3 {
-            let mut near = (b.min[i] - self.o[i]) * self.inv_d[i];
-            let mut far = (b.max[i] - self.o[i]) * self.inv_d[i];
-            if near > far {
-                std::mem::swap(&mut near, &mut far);
-            }
-            far *= 1.0 + 2.0 * gamma32(3);
-            t0 = if near > t0 { near } else { t0 };
-            t1 = if far < t1 { far } else { t1 };
-        }
-        t0 <= t1
+    fn hits(&self, min: Vec3A, max: Vec3A, t_max: f32) -> bool {
+        let t0 = (min - self.o) * self.inv_d;
+        let t1 = (max - self.o) * self.inv_d;
+        let near = t0.min(t1);
+        let far = t0.max(t1) * (1.0 + 2.0 * gamma32(3));
+        let enter = near.max_element().max(0.0);
+        let exit = far.min_element().min(t_max);
+        enter <= exit
     }
 }
 
@@ -184,7 +194,8 @@ impl Bvh {
             .fold(Aabb::EMPTY, |a, &i| a.union(boxes[i as usize]));
         let index = self.nodes.len();
         self.nodes.push(Node {
-            bounds,
+            min: bounds.min.into(),
+            max: bounds.max.into(),
             first: offset as u32,
             count: items.len() as u16,
             axis: 0,
@@ -262,7 +273,7 @@ impl Bvh {
         let mut current = 0usize;
         loop {
             let node = &self.nodes[current];
-            if ray.hits(&node.bounds, limit) {
+            if ray.hits(node.min, node.max, limit) {
                 if node.count > 0 {
                     match leaf(node.first as usize, node.count as usize) {
                         Visit::Continue(t) => limit = t,

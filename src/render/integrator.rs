@@ -320,8 +320,12 @@ impl<'a> Worker<'a> {
         let entering = ray.d.dot(sp.n) < 0.0;
         // The shading normal faces the incoming ray.
         let n_f = if entering { sp.n } else { -sp.n };
+        // One origin on the incoming side serves the light rays and the reflection ray: both
+        // leave on the side n_f faces (pbrt-v4's offset depends on the direction only through
+        // that side).
+        let outside = spawn_origin(scene.spawn, sp.p, sp.error, n_f, n_f);
         if scene.lighting {
-            self.shade(&ray, &sp, n_f, &m);
+            self.shade(&ray, &sp, outside, n_f, &m);
         } else {
             self.sums.add(ray.pixel, ray.w * m.diffuse);
         }
@@ -333,7 +337,7 @@ impl<'a> Worker<'a> {
             if self.passes(w) {
                 let d = reflect(ray.d, n_f);
                 self.push_child(ObjectRay {
-                    o: spawn_origin(scene.spawn, sp.p, sp.error, n_f, d),
+                    o: outside,
                     d,
                     w,
                     pixel: ray.pixel,
@@ -370,6 +374,7 @@ impl<'a> Worker<'a> {
         &mut self,
         ray: &ObjectRay,
         sp: &SurfacePoint,
+        outside: Vec3,
         n_f: Vec3,
         m: &super::prepared::PreparedMaterial,
     ) {
@@ -385,11 +390,14 @@ impl<'a> Worker<'a> {
             if !(nl > 0.0 && ls.factor > 0.0) {
                 continue;
             }
-            // Blinn-Phong with a local viewer: H = normalize(L + V).
-            let h = (ls.l + v).normalize();
-            let nh = n_f.dot(h).max(0.0);
-            let lit =
-                nl * light.diffuse * m.diffuse + nh.powf(m.shininess) * light.specular * m.specular;
+            let mut lit = nl * light.diffuse * m.diffuse;
+            // Blinn-Phong with a local viewer: H = normalize(L + V). Skipped when it is exactly
+            // zero anyway (powf is 4% of model1, whose floor has no specular colour).
+            if m.specular != Vec3::ZERO && light.specular != Vec3::ZERO {
+                let h = (ls.l + v).normalize();
+                let nh = n_f.dot(h).max(0.0);
+                lit += nh.powf(m.shininess) * light.specular * m.specular;
+            }
             let contribution = ray.w * (ls.factor * lit);
             self.stats.light += 1;
             if !scene.shadows {
@@ -401,7 +409,7 @@ impl<'a> Worker<'a> {
             // The direction and distance from the hit point serve for the offset origin too: the
             // offset is orders of magnitude below the 2^-16 relative margin before the light.
             self.push_light(LightRay {
-                o: spawn_origin(scene.spawn, sp.p, sp.error, n_f, ls.l),
+                o: outside,
                 d: ls.l,
                 t_max: ls.distance * SHADOW_T_FACTOR,
                 w_max,

@@ -15,6 +15,9 @@ pub struct PreparedLight {
     pub directional: bool,
     /// Attenuation `(kc, kl, kq)`; `(1, 0, 0)` for directional lights.
     pub attenuation: Vec3,
+    /// `1/kc` when `kl = kq = 0`: the attenuation without a division per sample (bit-identical,
+    /// as `kc + 0·d + 0·d² = kc`).
+    pub constant_attenuation: Option<f32>,
     /// Spot axis (unit), used when `spot_cos_cutoff` is `Some`.
     pub spot_axis: Vec3,
     /// Cosine of the cone's half-angle; `None` for no cone (point lights, cutoff 180).
@@ -41,6 +44,11 @@ pub struct LightSample {
 }
 
 impl PreparedLight {
+    /// [`PreparedLight::constant_attenuation`] for the attenuation `(kc, kl, kq)`.
+    pub fn constant_attenuation(attenuation: Vec3) -> Option<f32> {
+        (attenuation.y == 0.0 && attenuation.z == 0.0).then(|| 1.0 / attenuation.x)
+    }
+
     /// Direction, distance and `att · spot` at the point `p`.
     #[inline]
     pub fn sample(&self, p: Vec3) -> LightSample {
@@ -53,9 +61,14 @@ impl PreparedLight {
         }
         let to_light = self.position - p;
         let distance = to_light.length();
-        let l = to_light / distance;
-        let [kc, kl, kq] = self.attenuation.to_array();
-        let att = 1.0 / (kc + kl * distance + kq * distance * distance);
+        let l = to_light * distance.recip();
+        let att = match self.constant_attenuation {
+            Some(att) => att,
+            None => {
+                let [kc, kl, kq] = self.attenuation.to_array();
+                1.0 / (kc + kl * distance + kq * distance * distance)
+            }
+        };
         let spot = match self.spot_cos_cutoff {
             None => 1.0,
             Some(cos_cutoff) => {

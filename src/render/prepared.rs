@@ -220,6 +220,9 @@ impl PreparedScene {
                     position: position.as_vec3(),
                     directional,
                     attenuation: attenuation.as_vec3(),
+                    constant_attenuation: PreparedLight::constant_attenuation(
+                        attenuation.as_vec3(),
+                    ),
                     spot_axis: spot_axis.as_vec3(),
                     spot_cos_cutoff: cos_cutoff,
                     spot_exponent: exponent as f32,
