@@ -197,3 +197,226 @@ fn nan_and_infinite_rays_miss() {
     }
     assert_eq!(prepared.closest_hit(Vec3::ZERO, Vec3::ZERO), None);
 }
+
+/// Pixels (as 8-bit) where two images differ by more than 1/255.
+fn pixels_off(a: &rayq::render::Image, b: &[f64]) -> usize {
+    a.rgb
+        .chunks(3)
+        .zip(b.chunks(3))
+        .filter(|(x, y)| {
+            x.iter()
+                .zip(y.iter())
+                .any(|(p, q)| (f64::from(*p) - q).abs() > 1.0 / 255.0)
+        })
+        .count()
+}
+
+fn reference_rgb(scene: &rayq::scene::Scene) -> Vec<f64> {
+    rayq::render::reference::render(scene)
+        .rgb
+        .iter()
+        .flat_map(|p| p.to_array())
+        .collect()
+}
+
+/// Issue 4 hard case 4: the eye 1 unit above a sphere of radius 1e6 used as ground. Hit points
+/// lie within a few f32 ulps of the surface, and the image agrees with the f64 reference.
+#[test]
+fn eye_near_a_huge_sphere() {
+    let mut scene = empty(64, 48);
+    let ground = add_material(&mut scene, Material::default());
+    scene.spheres.push(Sphere {
+        center: DVec3::new(0.0, -1e6, 0.0),
+        radius: 1e6,
+        material: ground,
+    });
+    scene.camera.eye = DVec3::new(0.0, 1.0, 0.0);
+    scene.camera.look_at = DVec3::new(0.0, 0.0, 10.0);
+    scene.lights.push(crate::scenes::point_light(
+        DVec3::new(3.0, 5.0, 4.0),
+        DVec3::ONE,
+    ));
+    let prepared = PreparedScene::new(&scene);
+    let c = prepared.spheres.center(0);
+    for y in 24..48 {
+        for x in (0..64).step_by(7) {
+            let d = prepared.camera.direction(x, y, 0).as_vec3();
+            let hit = prepared.closest_hit(Vec3::ZERO, d).expect("the ground");
+            let sp = prepared.surface_point(Vec3::ZERO, d, hit);
+            let p = sp.p.as_dvec3();
+            let off = ((p - c).length() - 1e6).abs();
+            let ulp = f64::from(sp.p.abs().max_element()) * f64::from(f32::EPSILON);
+            assert!(
+                off <= 4.0 * ulp,
+                "({x}, {y}): {off} from the surface, ulp {ulp}"
+            );
+        }
+    }
+    let img = render_image(&scene, &RenderOptions::default()).unwrap();
+    assert_eq!(pixels_off(&img, &reference_rgb(&scene)), 0);
+}
+
+/// Issue 4 hard case 5: the eye inside huge spheres used as walls (smallpt's room, radius 1e5):
+/// mirror bounces between the walls never re-hit their own wall.
+#[test]
+fn eye_inside_huge_wall_spheres() {
+    let mut scene = empty(64, 48);
+    let wall = add_material(
+        &mut scene,
+        Material {
+            diffuse: DVec3::new(0.6, 0.5, 0.4),
+            reflectivity: 0.5,
+            ..Material::default()
+        },
+    );
+    let r = 1e5;
+    for (axis, side) in [
+        (0, 1.0),
+        (0, -1.0),
+        (1, 1.0),
+        (1, -1.0),
+        (2, 1.0),
+        (2, -1.0),
+    ] {
+        let mut center = DVec3::ZERO;
+        center[axis] = side * (r + 50.0);
+        scene.spheres.push(Sphere {
+            center,
+            radius: r,
+            material: wall,
+        });
+    }
+    scene.camera.eye = DVec3::new(10.0, 5.0, -30.0);
+    scene.camera.look_at = DVec3::new(0.0, 0.0, 50.0);
+    scene.lights.push(crate::scenes::point_light(
+        DVec3::new(0.0, 40.0, 0.0),
+        DVec3::ONE,
+    ));
+    let img = render_image(&scene, &RenderOptions::default()).unwrap();
+    assert!(pixels_off(&img, &reference_rgb(&scene)) * 1000 <= 64 * 48);
+}
+
+/// Issue 4 hard case 10: surface points whose light is barely above the horizon
+/// (0 < N·L < 0.02) are never shadowed by their own sphere.
+#[test]
+fn shadow_terminator_is_not_falsely_shadowed() {
+    let mut scene = empty(8, 8);
+    let m = add_material(&mut scene, Material::default());
+    scene.spheres.push(Sphere {
+        center: DVec3::new(0.3, 0.1, 5.0),
+        radius: 1.7,
+        material: m,
+    });
+    let prepared = PreparedScene::new(&scene);
+    let c = prepared.spheres.center(0);
+    let r = f64::from(prepared.spheres.r[0]);
+    let light = (c + DVec3::new(0.0, 1e4, 0.0)).as_vec3();
+    let mut tested = 0;
+    for i in 0..4000 {
+        // Points on the sphere just on the lit side of the terminator (y slightly above c.y).
+        let phi = f64::from(i) * 0.0157;
+        let elev = 2e-4 + 0.019 * f64::from(i % 100) / 100.0;
+        let n = DVec3::new(
+            phi.cos() * (1.0 - elev * elev).sqrt(),
+            elev,
+            phi.sin() * (1.0 - elev * elev).sqrt(),
+        );
+        // Hit the sphere along −n from outside, as a renderer would.
+        let o = (c + n * 3.0 * r).as_vec3();
+        let d = (-n).as_vec3();
+        let Some(t) = sphere::nearest(o.as_dvec3(), d.as_dvec3(), c, r, f64::INFINITY) else {
+            continue;
+        };
+        let sp = sphere::surface_point(o.as_dvec3(), d.as_dvec3(), t, c, r);
+        let to = light - sp.p;
+        let l = to.normalize();
+        let nl = sp.n.dot(l);
+        if !(nl > 0.0 && nl < 0.02) {
+            continue;
+        }
+        tested += 1;
+        let origin = offset_ray_origin(sp.p, sp.error, sp.n, sp.n);
+        assert_eq!(
+            prepared.transmittance(origin, l, to.length() * 0.99, 1.0),
+            Shadow::Clear(1.0),
+            "N·L = {nl}"
+        );
+    }
+    assert!(tested > 3000, "{tested}");
+}
+
+/// Issue 4 hard case 12: the eye at the centre of a clear glass sphere sees the scene
+/// undeviated (every eye ray meets the sphere at normal incidence).
+#[test]
+fn eye_at_the_centre_of_a_glass_sphere() {
+    let outside = crate::scenes::model1(64, 48);
+    let mut inside = outside.clone();
+    let glass = add_material(
+        &mut inside,
+        Material {
+            ambient: DVec3::ZERO,
+            diffuse: DVec3::ZERO,
+            transparency: 1.0,
+            ior: 1.5,
+            ..Material::default()
+        },
+    );
+    inside.spheres.push(Sphere {
+        center: inside.camera.eye,
+        radius: 0.5,
+        material: glass,
+    });
+    // The refraction step costs one bounce.
+    inside.settings.max_depth += 1;
+    let a = render_image(&outside, &RenderOptions::default()).unwrap();
+    let b = render_image(&inside, &RenderOptions::default()).unwrap();
+    let b64: Vec<f64> = b.rgb.iter().map(|&v| f64::from(v)).collect();
+    assert!(pixels_off(&a, &b64) * 1000 <= 64 * 48);
+    assert_eq!(pixels_off(&b, &reference_rgb(&inside)), 0);
+}
+
+/// Issue 4 hard case 14: shininess 1e4 and 0, a light exactly on a surface, a sphere touching
+/// the plane: finite pixels that agree with the reference.
+#[test]
+fn extreme_materials_and_touching_geometry() {
+    let mut scene = crate::scenes::model1(64, 48);
+    scene.materials[1].shininess = 1e4;
+    scene.materials[2].shininess = 0.0;
+    scene.materials[3].specular = DVec3::splat(0.3);
+    scene.spheres[4].center.y = scene.spheres[4].radius;
+    scene.lights.push(crate::scenes::point_light(
+        DVec3::new(0.0, 0.0, 3.0),
+        DVec3::splat(0.3),
+    ));
+    let img = render_image(&scene, &RenderOptions::default()).unwrap();
+    assert!(img.rgb.iter().all(|v| v.is_finite()));
+    assert!(pixels_off(&img, &reference_rgb(&scene)) * 1000 <= 64 * 48);
+}
+
+/// Issue 4 hard case 8: grazing and parallel rays on a tilted plane, origins on the plane.
+#[test]
+fn grazing_and_parallel_rays_on_a_tilted_plane() {
+    use rayq::render::plane;
+    let n = Vec3::new(0.3, 0.9, -0.2).normalize().as_dvec3();
+    let offset = 0.7;
+    for i in 0..1000 {
+        let a = f64::from(i) * 0.37;
+        // A direction in the plane (parallel): never a hit, never NaN.
+        let in_plane = n
+            .cross(DVec3::new(a.cos(), 0.0, a.sin()))
+            .normalize()
+            .as_vec3()
+            .as_dvec3();
+        let on = (n * offset).as_vec3().as_dvec3();
+        if let Some(t) = plane::hit(on, in_plane, n, offset, f64::INFINITY) {
+            assert!(t.is_finite() && t > 0.0);
+        }
+        // Grazing: tilted 1e-4 rad towards the plane from 1 unit above it.
+        let o = (n * (offset + 1.0)).as_vec3().as_dvec3();
+        let d = (in_plane - n * 1e-4).normalize();
+        let t = plane::hit(o, d, n, offset, f64::INFINITY).expect("grazing hit");
+        let sp = plane::surface_point(o, d, t, n, offset);
+        let res = (n.dot(sp.p.as_dvec3()) - offset).abs();
+        assert!(res <= n.abs().dot(sp.error.as_dvec3()), "residual {res}");
+    }
+}

@@ -9,6 +9,7 @@
 // `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it is true for NaN, so a NaN value
 // takes the "miss"/"reject" branch (NUMERICS.md: write comparisons so that NaN fails them).
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+#![warn(missing_docs)]
 
 pub mod bvh;
 pub mod camera;
