@@ -4,7 +4,7 @@
 //! rays, light rays), rays carrying their pixel and an RGB weight and adding weighted contributions
 //! straight into an order-independent fixed-point [`Film`]. Its geometry is camera-relative f32 data
 //! ([`prepared`]) intersected with the robust formulas of issue 4 (`shared/NUMERICS.md`).
-//! [`reference`] is the deliberately simple recursive f64 oracle the tests compare it against.
+//! [`mod@reference`] is the deliberately simple recursive f64 oracle the tests compare it against.
 
 // `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it is true for NaN, so a NaN value
 // takes the "miss"/"reject" branch (NUMERICS.md: write comparisons so that NaN fails them).
