@@ -39,17 +39,23 @@ pub use film::{Film, Image};
 pub struct RenderOptions {
     /// Worker threads; `None` uses rayon's default (one per core).
     pub threads: Option<usize>,
-    /// Capacity of each worker's object-ray queue and of its light-ray queue, in rays (at least 1).
-    /// The image does not depend on it; memory does (about 130 bytes per unit per worker).
+    /// Capacity of each worker's object-ray queue and of its light-ray queue, in rays; clamped
+    /// to `1..=`[`MAX_QUEUE_CAPACITY`]. The image does not depend on it; memory does (about 130
+    /// bytes per unit per worker).
     pub queue_capacity: usize,
     /// Rays a worker traces between progress reports (and film publications); at least 1.
     pub progress_every: u64,
 }
 
 /// The default queue capacity: 4096 object rays (80 bytes each) plus 4096 light rays (48 bytes)
-/// is about 0.5 MiB per worker, so a worker's queues stay in its core's L2 cache. Picked by
-/// measurement on model1, where larger queues bought nothing.
+/// is about 0.5 MiB per worker, so a worker's queues stay in its core's L2 cache. Measured on
+/// model1 at 1920×1080, one thread, a busy machine: capacity 64 → 471 ms, 512 → 430 ms,
+/// 4096 → 426 ms, 32768 → 476 ms.
 pub const DEFAULT_QUEUE_CAPACITY: usize = 4096;
+
+/// The largest queue capacity used (2^20 rays, about 130 MiB per worker); larger requests are
+/// clamped so that a huge `--queue-capacity` cannot abort the allocation.
+pub const MAX_QUEUE_CAPACITY: usize = 1 << 20;
 
 impl Default for RenderOptions {
     /// All cores, [`DEFAULT_QUEUE_CAPACITY`], a progress report every 2^18 rays per worker.
