@@ -779,3 +779,46 @@ fn fixed_epsilon_overrides_auto() {
     let p = psnr(&as_f64(&quick(&scene)), &as_f64(&auto));
     assert!(p < 40.0, "a 0.5 offset changed little: {p} dB");
 }
+
+/// Two thousand spheres, some glass, some mirrors, overlapping and nested by chance: the BVH
+/// path agrees with the reference's brute force.
+///
+/// Depth 2: between small convex mirrors each bounce magnifies a position error by about
+/// 2·distance/radius (≈ 20 here), so f32 and f64 paths legitimately part after a few bounces
+/// (at depth 5, 77 pixels differed, each traced to such a divergence, not to a wrong hit).
+#[test]
+fn many_spheres_match_the_reference() {
+    let mut scene = model1(96, 72);
+    scene.settings.max_depth = 2;
+    scene.spheres.clear();
+    let glass = add_material(
+        &mut scene,
+        Material {
+            diffuse: DVec3::splat(0.05),
+            reflectivity: 0.1,
+            transparency: 0.8,
+            ior: 1.4,
+            ..Material::default()
+        },
+    );
+    let first_colour = 1;
+    for i in 0..2000u32 {
+        // A deterministic scatter (Weyl sequence) over a 12 × 12 patch of floor, radii 0.05–0.3.
+        let u = (f64::from(i) * 0.754_877_666).fract();
+        let v = (f64::from(i) * 0.569_840_291).fract();
+        let w = (f64::from(i) * 0.362_437_8).fract();
+        let material = if i % 7 == 0 {
+            glass
+        } else {
+            first_colour + i % 10
+        };
+        scene.spheres.push(Sphere {
+            center: DVec3::new(12.0 * u - 6.0, 0.3 + 3.0 * w, 12.0 * v - 4.0),
+            radius: 0.05 + 0.25 * w,
+            material,
+        });
+    }
+    let (fast, oracle) = (as_f64(&quick(&scene)), reference_f64(&scene));
+    let p = psnr(&fast, &oracle);
+    assert!(p >= 50.0, "PSNR {p} dB");
+}
