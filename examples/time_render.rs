@@ -1,6 +1,7 @@
 //! Times the render phase of model1 and model2 at 1920×1080 (min of N runs, so a busy machine
 //! disturbs it less than a mean):
-//! `cargo run --release --example time_render [threads] [runs] [queue_capacity]`.
+//! `cargo run --release --example time_render [threads] [runs] [queue_capacity] [out_dir]`;
+//! with `out_dir`, also times writing each image there as PNG.
 
 use std::time::Instant;
 
@@ -21,6 +22,7 @@ fn main() {
     if let Some(capacity) = args.next().and_then(|a| a.parse().ok()) {
         options.queue_capacity = capacity;
     }
+    let out_dir = args.next().map(std::path::PathBuf::from);
     let cancel = std::sync::atomic::AtomicBool::new(false);
     for (name, mut scene) in [
         ("model1", scenes::model1(1920, 1080)),
@@ -36,6 +38,15 @@ fn main() {
             best = best.min(start.elapsed().as_secs_f64());
         }
         let rays = stats.unwrap().total();
+        if let Some(dir) = &out_dir {
+            let start = Instant::now();
+            rayq::render::output::write_image(&film.to_image(), &dir.join(format!("{name}.png")))
+                .unwrap();
+            println!(
+                "{name}: PNG written in {:.1} ms",
+                start.elapsed().as_secs_f64() * 1e3
+            );
+        }
         println!(
             "{name}: min {:.1} ms over {runs} runs, {rays} rays, {:.1} Mrays/s",
             best * 1e3,

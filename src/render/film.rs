@@ -59,11 +59,12 @@ impl Image {
     }
 }
 
-/// One channel to 8 bits: clamp to [0, 1] (NaN to 0), scale, round.
+/// One channel to 8 bits: clamp to [0, 1] (NaN to 0), scale, round half up (`+ ½` and
+/// truncate: `f32::round` is a libm call on baseline x86-64, 30 ms for a 1080p image).
 #[inline]
 pub fn to_u8(v: f32) -> u8 {
     let c = if v > 0.0 { v.min(1.0) } else { 0.0 };
-    (c * 255.0).round() as u8
+    (c * 255.0 + 0.5) as u8
 }
 
 impl Film {
@@ -116,7 +117,9 @@ impl Film {
         let scale = 1.0 / (FIXED_ONE * f64::from(self.samples));
         self.sums
             .iter()
-            .map(|s| (s.load(Ordering::Relaxed) as f64 * scale) as f32)
+            // Via i64: u64-to-f64 is a branchy sequence on x86-64, i64-to-f64 one instruction.
+            // Sums past 2^63 (2^31 units of radiance) saturate there.
+            .map(|s| (s.load(Ordering::Relaxed).min(i64::MAX as u64) as i64 as f64 * scale) as f32)
             .collect()
     }
 
