@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Times rayq against POV-Ray 3.7 on the same scenes, side by side in one run (ratios are what
+# count; absolute times move with the machine). Needs `apt-get install povray hyperfine`.
+#
+#   scripts/bench-vs-povray.sh [runs]
+#
+# End to end: the whole command, PNG written, 1920x1080, no anti-aliasing, 2 threads.
+# Render phase: rayq's own render time (--stats) against POV-Ray's reported "Trace Time".
+set -euo pipefail
+cd "$(dirname "$0")/.."
+runs=${1:-7}
+peers=${PEERS:-../shared/peers}
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+cargo build --release --quiet
+cp "$peers"/model1.pov "$peers"/model2.pov "$out"/
+
+for m in model1 model2; do
+  echo "== $m: end to end (hyperfine, $runs runs each, alternating warm-up)"
+  hyperfine --warmup 1 --runs "$runs" --style basic \
+    -n rayq "target/release/rayq render scenes/$m.scene -o $out/$m-rayq.png --threads 2 --quiet" \
+    -n povray "cd $out && povray -D -V +I$m.pov +O$m-pov.png +W1920 +H1080 -A +WT2 2>/dev/null" \
+    | grep -E "Time|±|faster|rayq|povray"
+  echo "== $m: render phase (median of $runs)"
+  rq=$(for _ in $(seq "$runs"); do
+         target/release/rayq render "scenes/$m.scene" -o "$out/$m-rayq.png" --threads 2 --quiet --stats 2>&1 \
+           | sed -n 's/.*render \([0-9.]*\) s (\([0-9.]*\) Mrays.*/\1 \2/p'
+       done | sort -n | awk '{a[NR]=$0} END {print a[int((NR+1)/2)]}')
+  pv=$(for _ in $(seq "$runs"); do
+         (cd "$out" && povray -D -V +I$m.pov +O$m-pov.png +W1920 +H1080 -A +WT2 2>&1) \
+           | sed -n 's/.*Trace Time.*(\([0-9.]*\) seconds).*/\1/p'
+       done | sort -n | awk '{a[NR]=$0} END {print a[int((NR+1)/2)]}')
+  set -- $rq
+  echo "rayq render $1 s ($2 Mrays/s); POV-Ray trace $pv s; ratio $(awk -v a="$pv" -v b="$1" 'BEGIN {printf "%.2f", a / b}')x"
+done
