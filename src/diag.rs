@@ -371,7 +371,7 @@ impl Diagnostic for Report<'_> {
         }
         Some(Box::new(self.diag.labels.iter().map(|label| {
             let text = (!label.text.is_empty()).then(|| label.text.clone());
-            let span = label.span.to_miette();
+            let span = self.source.clip_label(label.span).to_miette();
             if label.primary {
                 LabeledSpan::new_primary_with_span(text, span)
             } else {

@@ -144,6 +144,9 @@ impl SourceCode for Source {
                 }
             }
         }
+        if window_end - window_start > MAX_WINDOW {
+            return Ok(Box::new(self.clipped(start, end)));
+        }
         let window = &text[window_start..window_end];
         let local = SourceSpan::new((start - window_start).into(), end - start);
         let inner = window.read_span(&local, context_lines_before, context_lines_after)?;
@@ -157,6 +160,51 @@ impl SourceCode for Source {
             inner.column(),
             inner.line_count(),
         )))
+    }
+}
+
+/// Longest run of source text printed around one label; longer lines (minified files, binary
+/// garbage) are cut to a piece of the line around the label.
+const MAX_WINDOW: usize = 4096;
+/// How much of a long line is shown before the label.
+const CLIP_BEFORE: usize = 60;
+/// Longest label underline on a long line.
+pub const MAX_LABEL: usize = 160;
+
+impl Source {
+    /// A piece of one long line around `start..end`, with its true line and column.
+    fn clipped(&self, start: usize, end: usize) -> MietteSpanContents<'_> {
+        let text = self.text.as_str();
+        let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+        let from = floor_char_boundary(text, start.saturating_sub(CLIP_BEFORE).max(line_start));
+        let to = floor_char_boundary(
+            text,
+            (end.max(start) + CLIP_BEFORE)
+                .min(line_end)
+                .max(start.min(line_end)),
+        );
+        let column = text[line_start..from].chars().count();
+        MietteSpanContents::new_named(
+            self.name.clone(),
+            text[from..to].as_bytes(),
+            SourceSpan::new(from.into(), to - from),
+            self.line_index(from),
+            column,
+            1,
+        )
+    }
+
+    /// Shortens a label on a very long line so it prints in one screen.
+    pub fn clip_label(&self, span: Span) -> Span {
+        let (start, end) = (span.start as usize, span.end as usize);
+        if end - start <= MAX_LABEL {
+            return span;
+        }
+        Span::new(
+            start,
+            floor_char_boundary(&self.text, (start + MAX_LABEL).min(self.text.len())),
+        )
     }
 }
 

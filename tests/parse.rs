@@ -158,8 +158,10 @@ fn stray_closing_brace() {
 
 #[test]
 fn deep_nesting_is_an_error_not_a_crash() {
+    let fine = format!("let x = {}1{};", "(".repeat(200), ")".repeat(200));
+    assert!(parse(&fine).1.is_empty(), "parentheses alone add no depth");
     let deep = format!("let x = {}1{};", "(".repeat(100_000), ")".repeat(100_000));
-    assert!(parse(&deep).1.is_empty(), "parentheses alone add no depth");
+    assert_eq!(codes(&deep), [Code::NestedTooDeeply]);
     let chain = format!("let x = 1{};", " + 1".repeat(100_000));
     assert_eq!(codes(&chain), [Code::NestedTooDeeply]);
     let neg = format!("let x = {}1;", "-".repeat(100_000));
@@ -168,6 +170,21 @@ fn deep_nesting_is_an_error_not_a_crash() {
     assert_eq!(codes(&calls), [Code::NestedTooDeeply]);
     let loops = format!("{}{}", "for i in 0..1 { ".repeat(1000), "}".repeat(1000));
     assert_eq!(codes(&loops), [Code::NestedTooDeeply]);
+}
+
+#[test]
+fn unclosed_nesting_does_not_grow_the_parser_stack() {
+    // 20 MB of openers: each would be a parser stack entry of ~100 bytes without the limits.
+    for opener in ["(", "{", "-", "for i in 0..1 {"] {
+        let text = format!("let x = {}", opener.repeat(20_000_000 / opener.len()));
+        let (items, diags) = parse(&text);
+        assert!(items.len() <= 2);
+        assert!(
+            diags.iter().any(|d| d.code == Code::NestedTooDeeply),
+            "{opener}"
+        );
+        assert!(diags.len() <= 4, "{opener}: {diags:#?}");
+    }
 }
 
 #[test]

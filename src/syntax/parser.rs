@@ -60,8 +60,12 @@ pub fn parse_items<'s>(
                 Vec::new()
             }
         };
-        // Lexer, splitter and parser diagnostics of this item, in source order.
+        // Lexer, splitter and parser diagnostics of this item, in source order. Nesting past
+        // the splitter's limits is also past the grammar's: report it once.
         let mut found = std::mem::take(&mut splitter.diags);
+        if found.iter().any(|d| d.code == Code::NestedTooDeeply) {
+            ctx.diags.retain(|d| d.code != Code::NestedTooDeeply);
+        }
         found.append(&mut ctx.diags);
         found.sort_by_key(|d| d.primary_span().map(|s| s.start));
         for diag in found {
@@ -91,6 +95,13 @@ struct Recent<'s> {
 }
 
 const RECENT: usize = 8;
+
+/// Open parentheses allowed in one item (the grammar's expression depth limit is lower).
+const MAX_PARENS: u32 = 256;
+/// Open braces allowed (the grammar's loop depth limit is lower).
+const MAX_BRACES: usize = 64;
+/// `-` signs allowed in a row.
+const MAX_MINUS_RUN: u32 = 256;
 
 impl<'s> Recent<'s> {
     fn push(&mut self, token: Spanned<'s>, block: u32) {
@@ -149,6 +160,12 @@ struct Splitter<'s> {
     ended: bool,
     /// The current item is over: hand out nothing more until the next `start_chunk`.
     over: bool,
+    /// Open parentheses in the current item.
+    parens: u32,
+    /// Consecutive `-` tokens just handed out.
+    minus_run: u32,
+    /// Whether nesting past the splitter's limits was reported in this item.
+    deep_reported: bool,
     recent: Rc<RefCell<Recent<'s>>>,
     /// Lexical and structural diagnostics of the current item.
     diags: Vec<Diag>,
@@ -166,6 +183,9 @@ impl<'s> Splitter<'s> {
             first: None,
             ended: false,
             over: false,
+            parens: 0,
+            minus_run: 0,
+            deep_reported: false,
             recent,
             diags: Vec::new(),
         }
@@ -176,6 +196,9 @@ impl<'s> Splitter<'s> {
         self.over = false;
         self.first = None;
         self.ended = false;
+        self.parens = 0;
+        self.minus_run = 0;
+        self.deep_reported = false;
         self.recent.borrow_mut().next = None;
         self.peek(0).is_some()
     }
@@ -240,6 +263,38 @@ impl<'s> Splitter<'s> {
             }
             self.ahead.pop_front();
             self.first.get_or_insert(kind);
+            // The parser's stack grows with every open `(`, `{` and prefix `-`; past these
+            // limits the nested part is skipped (and reported), so no input can make it grow
+            // without bound. The grammar's own depth limits are lower, so nothing valid is lost.
+            self.minus_run = if kind == Token::Minus {
+                self.minus_run + 1
+            } else {
+                0
+            };
+            match kind {
+                Token::LParen if self.parens >= MAX_PARENS => {
+                    // `f(...)` stays a call: stand in `(Invalid)` for the skipped part.
+                    let skipped = self.skip_nested(token);
+                    self.injected.push_back(skipped);
+                    self.injected
+                        .push_back((skipped.2, Token::RParen, skipped.2));
+                    return Some((start, Token::LParen, end));
+                }
+                Token::LBrace if self.open.len() >= MAX_BRACES => {
+                    let skipped = self.skip_nested(token);
+                    // Stand in an empty block for the skipped one, keeping the braces balanced.
+                    self.injected
+                        .push_back((skipped.2, Token::RBrace, skipped.2));
+                    return Some((skipped.0, Token::LBrace, skipped.0 + 1));
+                }
+                Token::Minus if self.minus_run > MAX_MINUS_RUN => {
+                    self.too_deep(Span::new(start, end));
+                    continue;
+                }
+                Token::LParen => self.parens += 1,
+                Token::RParen => self.parens = self.parens.saturating_sub(1),
+                _ => {}
+            }
             match kind {
                 Token::LBrace => {
                     let braces = if std::mem::take(&mut self.for_header) {
@@ -263,6 +318,46 @@ impl<'s> Splitter<'s> {
                 _ => {}
             }
             return Some(token);
+        }
+    }
+
+    /// Skips from an opening `(` or `{` to its partner (or to where the item must end),
+    /// returning one `Invalid` token in its place.
+    fn skip_nested(&mut self, open: Spanned<'s>) -> Spanned<'s> {
+        let mut depth = 1u32;
+        let mut end = open.2;
+        while let Some((_, kind, token_end)) = self.peek(0) {
+            let closes = match kind {
+                Token::LParen | Token::LBrace => {
+                    depth += 1;
+                    false
+                }
+                Token::RParen | Token::RBrace => {
+                    depth -= 1;
+                    depth == 0
+                }
+                other if other.starts_item() && open.1 == Token::LParen => break,
+                _ => false,
+            };
+            self.ahead.pop_front();
+            end = token_end;
+            if closes {
+                break;
+            }
+        }
+        self.too_deep(Span::new(open.0, open.2));
+        (open.0, Token::Invalid, end)
+    }
+
+    fn too_deep(&mut self, span: Span) {
+        if !std::mem::replace(&mut self.deep_reported, true) {
+            self.diags.push(
+                Diag::error(Code::NestedTooDeeply, "nested too deeply")
+                    .with_label(span, "nesting past the limit begins here; the rest of it was skipped")
+                    .with_help(format!(
+                        "at most {MAX_PARENS} parentheses, {MAX_BRACES} braces and {MAX_MINUS_RUN} signs in a row"
+                    )),
+            );
         }
     }
 
