@@ -187,7 +187,7 @@ impl Source {
         let column = text[line_start..from].chars().count();
         MietteSpanContents::new_named(
             self.name.clone(),
-            text[from..to].as_bytes(),
+            &text.as_bytes()[from..to],
             SourceSpan::new(from.into(), to - from),
             self.line_index(from),
             column,
