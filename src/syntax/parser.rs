@@ -85,16 +85,22 @@ pub fn parse_items<'s>(
 /// ("expected `:` after property name `radius`").
 #[derive(Default)]
 struct Recent<'s> {
-    ring: VecDeque<Spanned<'s>>,
-    /// For each token in `ring`, where its innermost enclosing `{` starts (`u32::MAX`: none).
-    blocks: VecDeque<u32>,
+    /// A ring of the last `RECENT` tokens, with the innermost open `{` (`u32::MAX`: none)
+    /// each was read in.
+    ring: [Option<(Spanned<'s>, u32)>; RECENT],
+    /// Where the next token goes in `ring`.
+    head: usize,
     /// The innermost open `{` now.
     block: u32,
-    /// The token after the end of the current item, if the item was cut before it.
+    /// The token after the end of the current chunk, if it was cut before it.
     next: Option<Spanned<'s>>,
 }
 
 const RECENT: usize = 8;
+
+/// Top-level items parsed per call of the generated parser. Small enough that a chunk's syntax
+/// trees stay a few tens of kilobytes.
+const ITEMS_PER_CHUNK: u32 = 64;
 
 /// Open parentheses allowed in one item (the grammar's expression depth limit is lower).
 const MAX_PARENS: u32 = 256;
@@ -105,31 +111,32 @@ const MAX_MINUS_RUN: u32 = 256;
 
 impl<'s> Recent<'s> {
     fn push(&mut self, token: Spanned<'s>, block: u32) {
-        if self.ring.len() == RECENT {
-            self.ring.pop_front();
-            self.blocks.pop_front();
-        }
-        self.ring.push_back(token);
-        self.blocks.push_back(block);
+        self.ring[self.head] = Some((token, block));
+        self.head = (self.head + 1) % RECENT;
+    }
+
+    /// The ring from the newest token back.
+    fn newest_first(&self) -> impl Iterator<Item = &(Spanned<'s>, u32)> {
+        (1..=RECENT).filter_map(move |i| self.ring[(self.head + RECENT - i) % RECENT].as_ref())
+    }
+
+    /// The last token handed out.
+    fn last(&self) -> Option<Spanned<'s>> {
+        self.newest_first().next().map(|(t, _)| *t)
     }
 
     /// The block a token (by its start) was read in.
     fn block_of(&self, start: usize) -> u32 {
-        self.ring
-            .iter()
-            .zip(&self.blocks)
-            .rev()
+        self.newest_first()
             .find(|((s, _, _), _)| *s == start)
             .map_or(self.block, |(_, b)| *b)
     }
 
     /// The tokens that end at or before `offset`, nearest first.
     fn before(&self, offset: usize) -> impl Iterator<Item = &Token<'s>> {
-        self.ring
-            .iter()
-            .rev()
-            .filter(move |(_, _, end)| *end <= offset)
-            .map(|(_, t, _)| t)
+        self.newest_first()
+            .filter(move |((_, _, end), _)| *end <= offset)
+            .map(|((_, t, _), _)| t)
     }
 }
 
@@ -158,8 +165,10 @@ struct Splitter<'s> {
     first: Option<Token<'s>>,
     /// Whether the current item has had a `;` at depth 0 (for `let`).
     ended: bool,
-    /// The current item is over: hand out nothing more until the next `start_chunk`.
+    /// The current item is over.
     over: bool,
+    /// Items finished in the current chunk.
+    items: u32,
     /// Open parentheses in the current item.
     parens: u32,
     /// Consecutive `-` tokens just handed out.
@@ -183,6 +192,7 @@ impl<'s> Splitter<'s> {
             first: None,
             ended: false,
             over: false,
+            items: 0,
             parens: 0,
             minus_run: 0,
             deep_reported: false,
@@ -191,16 +201,22 @@ impl<'s> Splitter<'s> {
         }
     }
 
-    /// Begins the next item; false at the end of the input.
+    /// Begins the next chunk of items; false at the end of the input.
     fn start_chunk(&mut self) -> bool {
+        self.items = 0;
+        self.recent.borrow_mut().next = None;
+        self.start_item();
+        self.peek(0).is_some()
+    }
+
+    /// Begins the next item of the chunk.
+    fn start_item(&mut self) {
         self.over = false;
         self.first = None;
         self.ended = false;
         self.parens = 0;
         self.minus_run = 0;
         self.deep_reported = false;
-        self.recent.borrow_mut().next = None;
-        self.peek(0).is_some()
     }
 
     /// The `n`th real token ahead, reading from the lexer as needed.
@@ -230,13 +246,21 @@ impl<'s> Splitter<'s> {
     }
 
     fn next_token_inner(&mut self) -> Option<Spanned<'s>> {
-        if let Some(token) = self.injected.pop_front() {
-            return Some(token);
-        }
-        if self.over {
-            return None;
-        }
         loop {
+            if let Some(token) = self.injected.pop_front() {
+                return Some(token);
+            }
+            if self.over {
+                // Items go to the parser in chunks: one parse call per item made its stack
+                // allocations (and their regrowth) a fifth of the parse time.
+                self.items += 1;
+                let next = self.peek(0);
+                if self.items >= ITEMS_PER_CHUNK || next.is_none() {
+                    self.recent.borrow_mut().next = next;
+                    return None;
+                }
+                self.start_item();
+            }
             let Some(token) = self.peek(0) else {
                 return self.end_of_input();
             };
@@ -244,7 +268,10 @@ impl<'s> Splitter<'s> {
             match self.open.last().copied() {
                 None => {
                     if kind.starts_item() && self.first.is_some() {
-                        return self.cut_before(token);
+                        if let Some(semi) = self.cut_before(token) {
+                            return Some(semi);
+                        }
+                        continue;
                     }
                     if kind == Token::RBrace {
                         self.ahead.pop_front();
@@ -365,7 +392,7 @@ impl<'s> Splitter<'s> {
     /// never closed). `material` followed by `:` is the property, not the item.
     fn begins_item_here(&mut self, kind: Token<'s>) -> bool {
         // `material: sphere` is a (wrong) value, not a block that lost its `}`.
-        if matches!(self.recent.borrow().ring.back(), Some((_, Token::Colon, _))) {
+        if matches!(self.recent.borrow().last(), Some((_, Token::Colon, _))) {
             return false;
         }
         match kind {
@@ -469,7 +496,7 @@ impl<'s> Splitter<'s> {
     }
 
     fn last_end(&self) -> usize {
-        self.recent.borrow().ring.back().map_or(0, |t| t.2)
+        self.recent.borrow().last().map_or(0, |t| t.2)
     }
 }
 
@@ -696,7 +723,11 @@ impl<'s> Ctx<'s> {
             let recent = self.recent.borrow();
             at.map_or(recent.block, |start| recent.block_of(start))
         };
-        if self.error_block.replace(block) == Some(block) {
+        // Top-level errors are each in an item of their own; recovery already skips to the
+        // next item keyword there.
+        let repeat = block != u32::MAX && self.error_block == Some(block);
+        self.error_block = Some(block);
+        if repeat {
             return;
         }
         let diag = match error {
