@@ -2,7 +2,8 @@
 //!
 //! The stages, each its own module with narrow types between them:
 //! `syntax` (lexer, grammar glue, AST) → `check` (evaluation, typing, diagnostics) →
-//! `lower` (the checked program to a [`scene::Scene`]) → `render` → `cli`.
+//! `lower` (the checked program to a [`scene::Scene`]) → `render` → `cli` and, behind the
+//! `viewer` feature, `viewer`.
 
 pub mod check;
 pub mod cli;
@@ -12,6 +13,8 @@ pub mod render;
 pub mod scene;
 pub mod source;
 pub mod syntax;
+#[cfg(feature = "viewer")]
+pub mod viewer;
 
 use check::{Checker, Limits};
 use diag::{DEFAULT_CAP, Diagnostics};

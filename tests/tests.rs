@@ -7,3 +7,5 @@ mod parse;
 mod render;
 mod robust;
 mod scenes;
+#[cfg(feature = "viewer")]
+mod viewer;

@@ -2,6 +2,8 @@
 //! Everything runs against injected streams, so tests drive it without a process.
 
 mod check;
+#[cfg(feature = "viewer")]
+mod view;
 
 use std::ffi::OsString;
 use std::io::{IsTerminal, Read, Write};
@@ -31,6 +33,9 @@ pub struct Args {
 enum Command {
     /// Check scene files and print every problem found.
     Check(CheckArgs),
+    /// Open a window that renders a scene as it changes on disk.
+    #[cfg(feature = "viewer")]
+    View(ViewArgs),
 }
 
 /// `rayq check`
@@ -45,6 +50,20 @@ pub struct CheckArgs {
     /// Print what the front end produced, for debugging loops and lets.
     #[arg(long, value_enum)]
     dump: Option<Dump>,
+    #[command(flatten)]
+    front: FrontArgs,
+}
+
+/// `rayq view`
+#[cfg(feature = "viewer")]
+#[derive(clap::Args, Debug)]
+pub struct ViewArgs {
+    /// Scene file to view; it is reloaded whenever it changes.
+    file: PathBuf,
+    /// Where Save PNG (and Ctrl+S) writes; default: the scene's name with `.png`, in the
+    /// current folder.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
     #[command(flatten)]
     front: FrontArgs,
 }
@@ -141,6 +160,8 @@ pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io<'_>) -> u8 {
     };
     match args.command {
         Command::Check(args) => check::run(&args, io),
+        #[cfg(feature = "viewer")]
+        Command::View(args) => view::run(&args, io),
     }
 }
 

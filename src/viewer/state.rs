@@ -1,0 +1,210 @@
+//! The viewer's render settings: what the "Raytracer" panel edits, as plain data.
+
+use crate::scene::{Camera, Epsilon, RenderSettings, Scene};
+
+/// How much smaller than the chosen resolution the preview renders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scale {
+    /// Every pixel.
+    Full,
+    /// Half the width and half the height.
+    Half,
+    /// A quarter of the width and of the height.
+    Quarter,
+}
+
+impl Scale {
+    /// All scales, in the order the panel lists them.
+    pub const ALL: [Scale; 3] = [Scale::Full, Scale::Half, Scale::Quarter];
+
+    /// The divisor of width and height.
+    pub fn divisor(self) -> u32 {
+        match self {
+            Scale::Full => 1,
+            Scale::Half => 2,
+            Scale::Quarter => 4,
+        }
+    }
+
+    /// The panel's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Scale::Full => "1",
+            Scale::Half => "½",
+            Scale::Quarter => "¼",
+        }
+    }
+}
+
+/// The most pixels on a side the viewer renders, so a typo in the panel cannot ask for a film of
+/// many gigabytes (the film takes 24 bytes a pixel).
+pub const MAX_SIDE: u32 = 8192;
+
+/// The most samples per pixel the panel allows; beyond this the preview is no longer interactive.
+pub const MAX_SAMPLES: u32 = 256;
+
+/// The most bounces the panel allows (the renderer itself has no limit; deeper adds nothing
+/// visible at 8 bits for realistic reflectivities).
+pub const MAX_DEPTH: u32 = 64;
+
+/// Default rays per worker between preview updates: small enough that the first preview of a
+/// 640×360 frame appears after a few milliseconds, large enough that publishing tiles costs
+/// nothing measurable. Picked by measuring model1 (see `examples/view_timing.rs`).
+pub const DEFAULT_RAYS_PER_UPDATE: u64 = 1 << 15;
+
+/// What the "Raytracer" panel edits. It overrides the scene file's `render { }` block.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Chosen width in pixels (before [`Settings::scale`]).
+    pub width: u32,
+    /// Chosen height in pixels (before [`Settings::scale`]).
+    pub height: u32,
+    /// Preview scale.
+    pub scale: Scale,
+    /// Local lighting.
+    pub lighting: bool,
+    /// Shadows.
+    pub shadows: bool,
+    /// Reflection rays.
+    pub reflections: bool,
+    /// Refraction rays.
+    pub refractions: bool,
+    /// Whether the epsilon is derived automatically ([`Epsilon::Auto`]).
+    pub epsilon_auto: bool,
+    /// The fixed epsilon used when [`Settings::epsilon_auto`] is off.
+    pub epsilon: f64,
+    /// Ray weight cutoff.
+    pub cutoff: f64,
+    /// Bounces after the eye ray.
+    pub max_depth: u32,
+    /// Samples per pixel.
+    pub samples: u32,
+    /// Rays a worker traces between preview updates.
+    pub rays_per_update: u64,
+}
+
+impl Settings {
+    /// The settings of a scene's `render { }` block, at a scale that keeps the preview width
+    /// at most 960 pixels (so a 1080p scene opens at ½ and stays interactive).
+    pub fn from_render(s: &RenderSettings) -> Self {
+        let scale = if s.width <= 960 {
+            Scale::Full
+        } else if s.width <= 1920 {
+            Scale::Half
+        } else {
+            Scale::Quarter
+        };
+        Settings {
+            width: s.width,
+            height: s.height,
+            scale,
+            lighting: s.lighting,
+            shadows: s.shadows,
+            reflections: s.reflections,
+            refractions: s.refractions,
+            epsilon_auto: matches!(s.epsilon, Epsilon::Auto),
+            epsilon: match s.epsilon {
+                Epsilon::Auto => 1e-4,
+                Epsilon::Fixed(e) => e,
+            },
+            cutoff: s.cutoff,
+            max_depth: s.max_depth,
+            samples: s.samples,
+            rays_per_update: DEFAULT_RAYS_PER_UPDATE,
+        }
+    }
+
+    /// The size of the image actually rendered: the chosen size divided by the scale, each
+    /// side clamped to `1..=MAX_SIDE`.
+    pub fn render_size(&self) -> (u32, u32) {
+        let d = self.scale.divisor();
+        let side = |v: u32| (v.clamp(1, MAX_SIDE) / d).max(1);
+        (side(self.width), side(self.height))
+    }
+
+    /// The render settings these stand for, over the scene file's (background and ambient
+    /// come from the file). Out-of-range values from the panel are clamped, never passed on.
+    pub fn to_render(&self, file: &RenderSettings) -> RenderSettings {
+        let (width, height) = self.render_size();
+        let finite_non_negative = |v: f64, default: f64| {
+            if v.is_finite() && v >= 0.0 {
+                v
+            } else {
+                default
+            }
+        };
+        RenderSettings {
+            width,
+            height,
+            samples: self.samples.clamp(1, MAX_SAMPLES),
+            max_depth: self.max_depth.min(MAX_DEPTH),
+            cutoff: finite_non_negative(self.cutoff, file.cutoff),
+            epsilon: if self.epsilon_auto {
+                Epsilon::Auto
+            } else {
+                Epsilon::Fixed(finite_non_negative(self.epsilon, 0.0))
+            },
+            background: file.background,
+            ambient: file.ambient,
+            lighting: self.lighting,
+            shadows: self.shadows,
+            reflections: self.reflections,
+            refractions: self.refractions,
+        }
+    }
+
+    /// The scene to render: `scene` with these settings and `camera`.
+    pub fn apply(&self, scene: &Scene, camera: &Camera) -> Scene {
+        let mut out = scene.clone();
+        out.settings = self.to_render(&scene.settings);
+        out.camera = camera.clone();
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scale_divides_the_size() {
+        let mut s = Settings::from_render(&RenderSettings {
+            width: 640,
+            height: 360,
+            ..RenderSettings::default()
+        });
+        assert_eq!(s.scale, Scale::Full);
+        assert_eq!(s.render_size(), (640, 360));
+        s.scale = Scale::Quarter;
+        assert_eq!(s.render_size(), (160, 90));
+        s.width = 2;
+        assert_eq!(s.render_size().0, 1);
+    }
+
+    #[test]
+    fn large_scenes_open_at_a_smaller_scale() {
+        let s = Settings::from_render(&RenderSettings {
+            width: 1920,
+            height: 1080,
+            ..RenderSettings::default()
+        });
+        assert_eq!(s.scale, Scale::Half);
+        assert_eq!(s.render_size(), (960, 540));
+    }
+
+    #[test]
+    fn bad_panel_values_are_clamped() {
+        let file = RenderSettings::default();
+        let mut s = Settings::from_render(&file);
+        s.samples = 0;
+        s.cutoff = f64::NAN;
+        s.epsilon_auto = false;
+        s.epsilon = -1.0;
+        s.width = u32::MAX;
+        let r = s.to_render(&file);
+        assert_eq!(r.samples, 1);
+        assert_eq!(r.cutoff, file.cutoff);
+        assert_eq!(r.epsilon, Epsilon::Fixed(0.0));
+        assert!(r.width <= MAX_SIDE);
+    }
+}
