@@ -10,7 +10,7 @@ use rayq::CompileOptions;
 use rayq::diag::Style;
 use rayq::viewer::ViewerApp;
 
-/// Two mirror spheres in front of a red sphere over a grey floor, 64×48.
+/// Two mirror spheres over a grey floor, reflecting a red sphere behind the camera; 64×48.
 const SCENE: &str = "render { width: 64, height: 48, max_depth: 4 }
 camera { eye: (0, 2, -8), look_at: (0, 1, 0), fov: 40 }
 light point { position: (4, 8, -6) }
@@ -19,7 +19,7 @@ material red { diffuse: rgb(0.9, 0.1, 0.1) }
 plane { normal: (0, 1, 0), offset: 0 }
 sphere { center: (-1.1, 1, 0), radius: 1, material: mirror }
 sphere { center: (1.1, 1, 0), radius: 1, material: mirror }
-sphere { center: (0, 1.5, -4), radius: 0.6, material: red }
+sphere { center: (0, 1.5, -11), radius: 0.6, material: red }
 ";
 
 /// A fresh folder holding `scene.scene` with `text`.
@@ -81,14 +81,25 @@ fn toggling_reflections_changes_the_mirrors() {
     settle(&mut h);
     let (_, without) = preview(&h);
 
-    // The mirrors are at the centre left and right of the image; the sky corner has no mirror.
+    // The mirrors fill the middle of the left and right halves (they reflect the floor and
+    // the red sphere behind the camera); the sky in the top corner has no mirror.
+    let changed = |x0: usize, x1: usize| {
+        (0..48)
+            .flat_map(|y| (x0..x1).map(move |x| 3 * (y * 64 + x)))
+            .filter(|&i| with[i..i + 3] != without[i..i + 3])
+            .count()
+    };
+    assert!(
+        changed(0, 32) > 50,
+        "left mirror: {} pixels changed",
+        changed(0, 32)
+    );
+    assert!(
+        changed(32, 64) > 50,
+        "right mirror: {} pixels changed",
+        changed(32, 64)
+    );
     let at = |rgb: &[u8], x: usize, y: usize| rgb[3 * (y * 64 + x)..3 * (y * 64 + x) + 3].to_vec();
-    let changed = (0..64 * 48)
-        .filter(|&i| with[3 * i..3 * i + 3] != without[3 * i..3 * i + 3])
-        .count();
-    assert!(changed > 100, "only {changed} pixels changed");
-    assert_ne!(at(&with, 22, 26), at(&without, 22, 26), "left mirror");
-    assert_ne!(at(&with, 42, 26), at(&without, 42, 26), "right mirror");
     assert_eq!(at(&with, 1, 1), at(&without, 1, 1), "background");
 }
 
@@ -125,23 +136,22 @@ fn a_broken_file_shows_a_diagnostic_and_keeps_the_image() {
     step_until(&mut h, "the diagnostic", |app| !app.problems().is_empty());
     h.run_steps(3);
     // Shown in the window with its line and column.
-    let label = h.get_by_label_contains("scene.scene:9:");
-    drop(label);
+    assert!(h.query_by_label_contains("scene.scene:9:").is_some());
     assert!(h.state().problems()[0].is_error);
     assert_eq!(h.state().problems()[0].line, 9);
-    // The last good scene stays on screen.
-    assert_eq!(preview(&h), image);
+    // The last good scene stays on screen (compared without printing kilobytes on failure).
+    assert!(preview(&h) == image, "the image changed");
     assert_eq!(h.state().file().scene().unwrap().spheres.len(), 3);
 
     // Fixing the file resumes rendering, with the new scene.
-    std::fs::write(&path, SCENE.replace("radius: 0.6", "radius: 0.3")).unwrap();
+    std::fs::write(&path, SCENE.replace("offset: 0", "offset: -0.5")).unwrap();
     step_until(&mut h, "the fixed scene", |app| {
         app.file().generation() == 2
     });
     settle(&mut h);
     assert!(h.state().problems().is_empty());
-    assert_eq!(h.state().file().scene().unwrap().spheres[2].radius, 0.3);
-    assert_ne!(preview(&h), image);
+    assert_eq!(h.state().file().scene().unwrap().planes[0].offset, -0.5);
+    assert!(preview(&h) != image, "the fixed scene is on screen");
 }
 
 #[test]

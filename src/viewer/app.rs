@@ -365,12 +365,16 @@ impl ViewerApp {
         ui.heading("Raytracer");
         let s = &mut self.settings;
         egui::Grid::new("resolution").num_columns(2).show(ui, |ui| {
-            ui.label("Width");
-            ui.add(DragValue::new(&mut s.width).range(1..=MAX_SIDE));
-            ui.end_row();
-            ui.label("Height");
-            ui.add(DragValue::new(&mut s.height).range(1..=MAX_SIDE));
-            ui.end_row();
+            row(
+                ui,
+                "Width",
+                DragValue::new(&mut s.width).range(1..=MAX_SIDE),
+            );
+            row(
+                ui,
+                "Height",
+                DragValue::new(&mut s.height).range(1..=MAX_SIDE),
+            );
         });
         ui.horizontal(|ui| {
             ui.label("Scale");
@@ -385,7 +389,7 @@ impl ViewerApp {
         ui.checkbox(&mut s.refractions, "Refractions");
         ui.separator();
         egui::Grid::new("parameters").num_columns(2).show(ui, |ui| {
-            ui.label("Epsilon");
+            let label = ui.label("Epsilon");
             ui.horizontal(|ui| {
                 ui.checkbox(&mut s.epsilon_auto, "auto");
                 ui.add_enabled(
@@ -394,30 +398,29 @@ impl ViewerApp {
                         .range(0.0..=1.0)
                         .speed(1e-5)
                         .max_decimals(6),
-                );
+                )
+                .labelled_by(label.id);
             });
             ui.end_row();
-            ui.label("Cutoff");
-            ui.add(
-                DragValue::new(&mut s.cutoff)
-                    .range(0.0..=1.0)
-                    .speed(1e-4)
-                    .max_decimals(5),
+            let cutoff = DragValue::new(&mut s.cutoff)
+                .range(0.0..=1.0)
+                .speed(1e-4)
+                .max_decimals(5);
+            row(ui, "Cutoff", cutoff);
+            row(
+                ui,
+                "Max depth",
+                DragValue::new(&mut s.max_depth).range(0..=MAX_DEPTH),
             );
-            ui.end_row();
-            ui.label("Max depth");
-            ui.add(DragValue::new(&mut s.max_depth).range(0..=MAX_DEPTH));
-            ui.end_row();
-            ui.label("Samples");
-            ui.add(DragValue::new(&mut s.samples).range(1..=MAX_SAMPLES));
-            ui.end_row();
-            ui.label("Rays per update");
-            ui.add(
-                DragValue::new(&mut s.rays_per_update)
-                    .range(1..=1u64 << 24)
-                    .speed(256),
+            row(
+                ui,
+                "Samples",
+                DragValue::new(&mut s.samples).range(1..=MAX_SAMPLES),
             );
-            ui.end_row();
+            let rays = DragValue::new(&mut s.rays_per_update)
+                .range(1..=1u64 << 24)
+                .speed(256);
+            row(ui, "Rays per update", rays);
         });
     }
 
@@ -498,6 +501,13 @@ impl ViewerApp {
             }
         }
     }
+}
+
+/// A grid row: a label and the widget it names (for screen readers and UI tests).
+fn row(ui: &mut egui::Ui, label: &str, widget: impl egui::Widget) {
+    let label = ui.label(label);
+    ui.add(widget).labelled_by(label.id);
+    ui.end_row();
 }
 
 impl eframe::App for ViewerApp {
