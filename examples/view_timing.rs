@@ -48,6 +48,9 @@ fn main() {
             }
             camera.orbit(0.02, 0.0);
             let start = Instant::now();
+            // Cancel first (as `start` would) so that the cancelled job's last publication
+            // is not taken for the new frame's first.
+            jobs.cancel();
             let seen = jobs.updates();
             jobs.start(
                 settings.apply(&scene, camera.camera()),

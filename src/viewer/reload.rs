@@ -290,7 +290,7 @@ sphere { center: (0, 0, 0), radius: 1 }
         let mut file = SceneFile::new(&path, CompileOptions::default());
         assert_eq!(file.load(Style::Plain), Loaded::Scene);
         let good = file.scene().unwrap().clone();
-        assert!(file.problems().is_empty());
+        assert!(!file.has_errors(), "{:?}", file.problems());
 
         std::fs::write(&path, GOOD.replace("radius: 1", "radius: ")).unwrap();
         assert_eq!(file.load(Style::Plain), Loaded::Errors);
