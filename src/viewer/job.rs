@@ -51,11 +51,9 @@ impl Status {
 
     /// The status line: "100% · 1.2 Mrays · 6.3 Mrays/s · 190 ms".
     pub fn line(&self) -> String {
-        let percent = if self.pixels_total > 0 {
-            100 * self.pixels_done / self.pixels_total
-        } else {
-            0
-        };
+        let percent = (100 * self.pixels_done)
+            .checked_div(self.pixels_total)
+            .unwrap_or(0);
         let state = match &self.outcome {
             None => "rendering",
             Some(Ok(_)) => "done",
