@@ -208,3 +208,37 @@ fn ctrl_s_saves_a_png() {
     let bytes = std::fs::read(&out).expect("the image was written");
     assert_eq!(&bytes[1..4], b"PNG");
 }
+
+#[test]
+fn view_of_a_missing_file_is_a_usage_error() {
+    let mut out = Vec::new();
+    let mut err = Vec::new();
+    let mut io = rayq::cli::Io {
+        stdin: &mut std::io::empty(),
+        stdout: &mut out,
+        stderr: &mut err,
+        style: Style::Plain,
+    };
+    let args = ["rayq", "view", "/nonexistent/rayq/missing.scene"];
+    let status = rayq::cli::run(args.into_iter().map(Into::into), &mut io);
+    assert_eq!(status, rayq::cli::EXIT_USAGE);
+    let err = String::from_utf8(err).unwrap();
+    assert!(err.contains("cannot read"), "{err}");
+}
+
+#[test]
+fn view_without_a_display_says_so_and_exits_2() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rayq"))
+        .args([
+            "view",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/model1.scene"),
+        ])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("cannot open the viewer window"), "{err}");
+}
