@@ -242,3 +242,33 @@ fn view_without_a_display_says_so_and_exits_2() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("cannot open the viewer window"), "{err}");
 }
+
+#[test]
+fn dragging_the_image_orbits_around_the_look_at_point() {
+    use eframe::egui::{Event, PointerButton, pos2};
+    let path = scene_file("drag", SCENE);
+    let mut h = harness(&path);
+    h.run_steps(2);
+    let before = h.state().controller().unwrap().camera().clone();
+    // The centre of the window is inside the image, between the two side panels.
+    let button = |pos, pressed| Event::PointerButton {
+        pos,
+        button: PointerButton::Primary,
+        pressed,
+        modifiers: Modifiers::NONE,
+    };
+    h.event(Event::PointerMoved(pos2(450.0, 300.0)));
+    h.event(button(pos2(450.0, 300.0), true));
+    h.step();
+    for x in [470.0, 490.0, 510.0] {
+        h.event(Event::PointerMoved(pos2(x, 300.0)));
+        h.step();
+    }
+    h.event(button(pos2(510.0, 300.0), false));
+    h.run_steps(2);
+    let after = h.state().controller().unwrap().camera().clone();
+    assert_ne!(after.eye, before.eye);
+    assert_eq!(after.look_at, before.look_at);
+    let d = |c: &rayq::scene::Camera| c.eye.distance(c.look_at);
+    assert!((d(&after) - d(&before)).abs() < 1e-9 * d(&before));
+}
