@@ -300,7 +300,11 @@ sphere { center: (0, 0, 0), radius: 1 }
         assert!(p.is_error);
         assert_eq!(p.line, 3, "{p:?}");
         assert!(p.text.contains(":3:"), "{}", p.text);
-        assert!(file.report().contains("error"), "{}", file.report());
+        assert!(
+            file.report().contains("scene.scene:3:"),
+            "{}",
+            file.report()
+        );
 
         // Fixing the file resumes.
         std::fs::write(&path, GOOD.replace("radius: 1", "radius: 2")).unwrap();
