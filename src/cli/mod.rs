@@ -3,6 +3,8 @@
 
 mod check;
 mod render;
+#[cfg(feature = "viewer")]
+mod view;
 
 use std::ffi::OsString;
 use std::io::{IsTerminal, Read, Write};
@@ -34,6 +36,9 @@ enum Command {
     Check(CheckArgs),
     /// Render a scene to an image file.
     Render(render::RenderArgs),
+    /// Open a window that renders a scene as it changes on disk.
+    #[cfg(feature = "viewer")]
+    View(ViewArgs),
 }
 
 /// `rayq check`
@@ -48,6 +53,20 @@ pub struct CheckArgs {
     /// Print what the front end produced, for debugging loops and lets.
     #[arg(long, value_enum)]
     dump: Option<Dump>,
+    #[command(flatten)]
+    front: FrontArgs,
+}
+
+/// `rayq view`
+#[cfg(feature = "viewer")]
+#[derive(clap::Args, Debug)]
+pub struct ViewArgs {
+    /// Scene file to view; it is reloaded whenever it changes.
+    file: PathBuf,
+    /// Where Save PNG (and Ctrl+S) writes; default: the scene's name with `.png`, in the
+    /// current folder.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
     #[command(flatten)]
     front: FrontArgs,
 }
@@ -152,6 +171,8 @@ pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io<'_>) -> u8 {
             let terminal = io.terminal;
             render::run(&args, io, terminal)
         }
+        #[cfg(feature = "viewer")]
+        Command::View(args) => view::run(&args, io),
     }
 }
 
