@@ -44,7 +44,11 @@ fn bundled_scenes_check_clean() {
                 .lines()
                 .filter_map(|l| l.strip_prefix("// expect-warning: "))
                 .collect();
-            let mut found: Vec<&str> = compiled.diagnostics.iter().map(|d| d.code.as_str()).collect();
+            let mut found: Vec<&str> = compiled
+                .diagnostics
+                .iter()
+                .map(|d| d.code.as_str())
+                .collect();
             expected.sort();
             found.sort();
             assert_eq!(found, expected, "{} is not clean:\n{all}", path.display());
