@@ -466,7 +466,12 @@ fn main() {
          reflection, refraction and light rays. The last two error columns compare against \
          the reference at the setting's own sample count (still cutoff {}, max_depth {}): the \
          error of cutoff and depth alone, without the anti-aliasing difference that dominates \
-         every 1-sample render against a 16-sample reference.\n",
+         every 1-sample render against a 16-sample reference.\n\n\
+         Reading the results: against the 16-sample reference, all 1-sample settings from \
+         max_depth 3 up have nearly the same RMSE (aliasing), so their order along the front is \
+         decided by times that differ by less than the machine's noise; the rays column and the \
+         same-samples columns show what cutoff and depth really change. Only more samples move \
+         the error by orders of magnitude, at a cost proportional to the samples.\n",
         machine(),
         REFERENCE.0,
         REFERENCE.1,
