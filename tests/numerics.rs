@@ -420,3 +420,59 @@ fn grazing_and_parallel_rays_on_a_tilted_plane() {
         assert!(res <= n.abs().dot(sp.error.as_dvec3()), "residual {res}");
     }
 }
+
+/// Hard case 3: a small sphere far away (radius / distance = 1e-4). Rays aimed across its
+/// silhouette must be classified hit or miss exactly as an f64 solution of the same f32 ray
+/// says, outside a band of a few ulps around the silhouette; the naive f32 quadratic
+/// (`b² − c`) fails this badly, which shows the test can fail.
+#[test]
+fn small_far_sphere_silhouette() {
+    let (distance, radius) = (1.0e4f32, 1.0f32);
+    let o = glam::Vec3::new(0.0, 0.0, -distance);
+    let mut wrong_robust = 0;
+    let mut wrong_naive = 0;
+    let mut outside_band = 0;
+    let n = 20_000;
+    for i in 0..n {
+        // Aim at points on rings from 0.99999 r to 1.00001 r around the silhouette.
+        let rel = 1.0 + 1e-5 * (2.0 * (i as f64 + 0.5) / n as f64 - 1.0);
+        let phi = i as f64 * 2.399_963; // the golden angle spreads the rays around the ring
+        let target = glam::DVec3::new(phi.cos(), phi.sin(), 0.0) * (radius as f64 * rel);
+        let d = (target - o.as_dvec3()).normalize().as_vec3();
+        // Exact: distance from the centre to the f32 ray's line, in f64 (|o × d| / |d|).
+        let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
+        let line_distance = o64.cross(d64).length() / d64.length();
+        let truth = line_distance < radius as f64;
+        // A few ulps of f32 around the silhouette are allowed either way.
+        let band = 8.0 * f32::EPSILON as f64 * radius as f64;
+        if (line_distance - radius as f64).abs() <= band {
+            continue;
+        }
+        outside_band += 1;
+        let robust =
+            sphere::nearest(o64, d64, glam::DVec3::ZERO, radius as f64, f64::INFINITY).is_some();
+        if robust != truth {
+            wrong_robust += 1;
+        }
+        // The textbook f32 form: b = f·d, c = f·f − r², hit when b² − c ≥ 0 and the root is ahead.
+        let f = o;
+        let b = f.dot(d);
+        let c = f.dot(f) - radius * radius;
+        let naive = b * b - c >= 0.0 && -b > 0.0;
+        if naive != truth {
+            wrong_naive += 1;
+        }
+    }
+    assert!(
+        outside_band > n / 2,
+        "the rays must mostly lie outside the ulp band"
+    );
+    assert_eq!(
+        wrong_robust, 0,
+        "robust form misclassified {wrong_robust} of {outside_band}"
+    );
+    assert!(
+        wrong_naive > outside_band / 10,
+        "the naive f32 form should fail here (it misclassified only {wrong_naive})"
+    );
+}
