@@ -5,7 +5,7 @@
 //!
 //! Measured 2026-12-13: f32 1.6e-2 mean from the surface; f64 1.6e-8; f64 + re-projection 9.3e-11.
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 /// Prints mean and worst distance from the surface for each method.
 fn main() {
     let c32 = Vec3::new(0.0, -1e6, 0.0);
