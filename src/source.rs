@@ -10,6 +10,26 @@ use crate::syntax::Span;
 /// The largest scene file accepted, in bytes. Spans are `u32`; 1 GiB leaves headroom.
 pub const MAX_SOURCE_BYTES: usize = 1 << 30;
 
+/// Reads a file's bytes, refusing files over [`MAX_SOURCE_BYTES`] before reading them (so a
+/// huge file costs no memory). The error is a sentence for the user.
+pub fn read_limited(path: &std::path::Path) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let name = path.display();
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read `{name}`: {e}"))?;
+    let limit = MAX_SOURCE_BYTES as u64;
+    let size = file.metadata().map(|m| m.len()).unwrap_or(0);
+    if size > limit {
+        return Err(format!(
+            "`{name}` is {size} bytes; the limit is {limit} bytes"
+        ));
+    }
+    let mut bytes = Vec::with_capacity(size as usize);
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read `{name}`: {e}"))?;
+    Ok(bytes)
+}
+
 /// A scene file: its display name and its text.
 #[derive(Debug)]
 pub struct Source {

@@ -238,13 +238,12 @@ fn total_internal_reflection_at_a_known_angle() {
     }
 }
 
-#[test]
-fn model1_matches_the_reference() {
-    let scene = model1(160, 120);
-    let (fast, oracle) = (as_f64(&quick(&scene)), reference_f64(&scene));
+/// PSNR ≥ 50 dB against the reference (issue 3), and at most 0.1% of pixels off by more than
+/// 1/255 (issue 4).
+fn assert_matches_reference(scene: &rayq::scene::Scene) {
+    let (fast, oracle) = (as_f64(&quick(scene)), reference_f64(scene));
     let p = psnr(&fast, &oracle);
     assert!(p >= 50.0, "PSNR {p} dB");
-    // Issue 4's criterion too: at most 0.1% of pixels off by more than 1/255.
     let off = fast
         .chunks(3)
         .zip(oracle.chunks(3))
@@ -254,32 +253,18 @@ fn model1_matches_the_reference() {
                 .any(|(x, y)| (x - y).abs() > 1.0 / 255.0)
         })
         .count();
-    assert!(
-        off * 1000 <= 160 * 120,
-        "{off} pixels off by more than 1/255"
-    );
+    let pixels = (scene.settings.width * scene.settings.height) as usize;
+    assert!(off * 1000 <= pixels, "{off} pixels off by more than 1/255");
+}
+
+#[test]
+fn model1_matches_the_reference() {
+    assert_matches_reference(&model1(160, 120));
 }
 
 #[test]
 fn model2_matches_the_reference() {
-    let scene = model2(160, 120);
-    let (fast, oracle) = (as_f64(&quick(&scene)), reference_f64(&scene));
-    let p = psnr(&fast, &oracle);
-    assert!(p >= 50.0, "PSNR {p} dB");
-    // Issue 4's criterion too: at most 0.1% of pixels off by more than 1/255.
-    let off = fast
-        .chunks(3)
-        .zip(oracle.chunks(3))
-        .filter(|(a, b)| {
-            a.iter()
-                .zip(b.iter())
-                .any(|(x, y)| (x - y).abs() > 1.0 / 255.0)
-        })
-        .count();
-    assert!(
-        off * 1000 <= 160 * 120,
-        "{off} pixels off by more than 1/255"
-    );
+    assert_matches_reference(&model2(160, 120));
 }
 
 #[test]

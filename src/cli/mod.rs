@@ -188,19 +188,8 @@ fn read_source(path: &Path, io: &mut Io<'_>) -> Result<Source, String> {
             .map_err(|e| format!("cannot read standard input: {e}"))?;
         return Source::from_bytes("<stdin>", bytes).map_err(|d| d.message);
     }
-    let name = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|e| format!("cannot read `{name}`: {e}"))?;
-    let size = file.metadata().map(|m| m.len()).unwrap_or(0);
-    if size > limit {
-        return Err(format!(
-            "`{name}` is {size} bytes; the limit is {limit} bytes"
-        ));
-    }
-    let mut bytes = Vec::with_capacity(size as usize);
-    file.take(limit + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read `{name}`: {e}"))?;
-    Source::from_bytes(name, bytes).map_err(|d: Diag| d.message)
+    let bytes = crate::source::read_limited(path)?;
+    Source::from_bytes(path.display().to_string(), bytes).map_err(|d: Diag| d.message)
 }
 
 /// Prints an I/O or usage problem.

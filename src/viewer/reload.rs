@@ -1,6 +1,5 @@
 //! Live reload: the scene file, its last good scene, its diagnostics, and a watcher for changes.
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver};
 use std::time::{Duration, SystemTime};
@@ -10,7 +9,7 @@ use notify_debouncer_mini::{DebounceEventResult, DebouncedEventBatch, Debouncer,
 
 use crate::diag::{Diagnostics, Severity, Style, render_all_human};
 use crate::scene::Scene;
-use crate::source::{MAX_SOURCE_BYTES, Source};
+use crate::source::Source;
 use crate::{CompileOptions, compile};
 
 /// One diagnostic as the window shows it.
@@ -106,7 +105,7 @@ impl SceneFile {
     /// are kept, drawn with `style` into [`SceneFile::report`].
     pub fn load(&mut self, style: Style) -> Loaded {
         self.last_stamp = stamp(&self.path);
-        let bytes = match read_limited(&self.path) {
+        let bytes = match crate::source::read_limited(&self.path) {
             Ok(bytes) => bytes,
             Err(message) => {
                 self.last_bytes = None;
@@ -188,24 +187,6 @@ fn problems(diags: &Diagnostics, source: &Source) -> Vec<Problem> {
 fn stamp(path: &Path) -> Option<(SystemTime, u64)> {
     let meta = std::fs::metadata(path).ok()?;
     Some((meta.modified().ok()?, meta.len()))
-}
-
-/// The file's bytes, refusing files over [`MAX_SOURCE_BYTES`] before reading them.
-fn read_limited(path: &Path) -> Result<Vec<u8>, String> {
-    let name = path.display();
-    let file = std::fs::File::open(path).map_err(|e| format!("cannot read `{name}`: {e}"))?;
-    let limit = MAX_SOURCE_BYTES as u64;
-    let size = file.metadata().map(|m| m.len()).unwrap_or(0);
-    if size > limit {
-        return Err(format!(
-            "`{name}` is {size} bytes; the limit is {limit} bytes"
-        ));
-    }
-    let mut bytes = Vec::with_capacity(size as usize);
-    file.take(limit + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read `{name}`: {e}"))?;
-    Ok(bytes)
 }
 
 /// How long file events are collected before one reload: editors write a file in several
