@@ -1,6 +1,6 @@
 //! Front-end throughput: lex + parse + check + lower of a generated 100,000-sphere scene.
 //!
-//! `cargo bench --bench frontend`
+//! `cargo bench --features bench --bench frontend`
 
 mod common;
 

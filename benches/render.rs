@@ -1,6 +1,6 @@
 //! Render-phase benchmark: model1 and model2 at 1920×1080, 1 sample, depth 5 (issue 3).
 //!
-//! `cargo bench --bench render` prints Mrays/s from one timed render per scene, then lets
+//! `cargo bench --features bench --bench render` prints Mrays/s from one timed render per scene, then lets
 //! criterion measure the render phase (scene preparation included, PNG writing excluded).
 
 use std::hint::black_box;
