@@ -351,16 +351,7 @@ fn shadow_terminator_is_not_falsely_shadowed() {
 fn eye_at_the_centre_of_a_glass_sphere() {
     let outside = crate::scenes::model1(64, 48);
     let mut inside = outside.clone();
-    let glass = add_material(
-        &mut inside,
-        Material {
-            ambient: DVec3::ZERO,
-            diffuse: DVec3::ZERO,
-            transparency: 1.0,
-            ior: 1.5,
-            ..Material::default()
-        },
-    );
+    let glass = add_material(&mut inside, crate::scenes::clear_glass());
     inside.spheres.push(Sphere {
         center: inside.camera.eye,
         radius: 0.5,

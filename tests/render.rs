@@ -181,16 +181,7 @@ fn total_internal_reflection_at_a_known_angle() {
     let scene_at = |degrees: f64| {
         let mut scene = empty(1, 1);
         scene.settings.background = DVec3::new(0.0, 0.0, 1.0);
-        let glass = add_material(
-            &mut scene,
-            Material {
-                ambient: DVec3::ZERO,
-                diffuse: DVec3::ZERO,
-                transparency: 1.0,
-                ior: 1.5,
-                ..Material::default()
-            },
-        );
+        let glass = add_material(&mut scene, crate::scenes::clear_glass());
         let red = add_material(
             &mut scene,
             Material {

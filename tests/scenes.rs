@@ -36,6 +36,17 @@ pub fn point_light(position: DVec3, rgb: DVec3) -> Light {
 }
 
 /// Adds a material and returns its index.
+/// Perfectly clear glass (ior 1.5): no surface colour, all light transmitted.
+pub fn clear_glass() -> Material {
+    Material {
+        ambient: DVec3::ZERO,
+        diffuse: DVec3::ZERO,
+        transparency: 1.0,
+        ior: 1.5,
+        ..Material::default()
+    }
+}
+
 pub fn add_material(scene: &mut Scene, m: Material) -> u32 {
     scene.materials.push(m);
     (scene.materials.len() - 1) as u32

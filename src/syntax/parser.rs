@@ -530,47 +530,30 @@ impl<'s> Ctx<'s> {
     pub fn block_item(
         &mut self,
         (kind, keyword): (BlockKind, Span),
-        props: (Vec<Option<Property<'s>>>, Span),
+        props: Vec<Option<Property<'s>>>,
         span: Span,
     ) -> Item<'s> {
         Item {
-            kind: ItemKind::Block(block(kind, keyword, props.0)),
+            kind: ItemKind::Block(block(kind, keyword, props)),
             span,
         }
     }
 
-    /// `material NAME { ... }`
-    pub fn material_item(
+    /// `material NAME { ... }` and `light KIND { ... }`: a keyword, a name, a block.
+    pub fn named_item(
         &mut self,
+        kind: BlockKind,
         keyword: Span,
         name: Ident<'s>,
-        props: (Vec<Option<Property<'s>>>, Span),
+        props: Vec<Option<Property<'s>>>,
         span: Span,
     ) -> Item<'s> {
-        Item {
-            kind: ItemKind::Material {
-                name,
-                block: block(BlockKind::Material, keyword, props.0),
-            },
-            span,
-        }
-    }
-
-    /// `light KIND { ... }`
-    pub fn light_item(
-        &mut self,
-        keyword: Span,
-        kind: Ident<'s>,
-        props: (Vec<Option<Property<'s>>>, Span),
-        span: Span,
-    ) -> Item<'s> {
-        Item {
-            kind: ItemKind::Light {
-                kind,
-                block: block(BlockKind::Light, keyword, props.0),
-            },
-            span,
-        }
+        let block = block(kind, keyword, props);
+        let kind = match kind {
+            BlockKind::Light => ItemKind::Light { kind: name, block },
+            _ => ItemKind::Material { name, block },
+        };
+        Item { kind, span }
     }
 
     /// `for VAR in START..END { BODY }`, with the nesting limit.
