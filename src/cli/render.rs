@@ -176,7 +176,7 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
         }
     };
     let write_start = Instant::now();
-    if let Err(err) = write_image(&film.to_image(), &args.output) {
+    if let Err(err) = write_image(&film, &args.output) {
         super::io_error(
             io,
             &format!("cannot write `{}`: {err}", args.output.display()),

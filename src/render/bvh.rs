@@ -2,25 +2,36 @@
 //!
 //! Built top-down with the binned surface-area heuristic (Wald 2007, "On fast Construction of
 //! SAH-based Bounding Volume Hierarchies"; pbrt-v4 `BVHAggregate::buildRecursive`), flattened
-//! depth-first so a node's first child follows it. Boxes are f32, rounded outward from f64, and the
-//! slab test widens its far distance by `1 + 2γ(3)` (pbrt-v4 `Bounds3::IntersectP`), so a box
+//! depth-first, then collapsed into a 4-wide tree whose nodes hold their children's boxes one SIMD
+//! lane each (Dammertz, Hanika, Keller 2008, "Shallow Bounding Volume Hierarchies for Fast SIMD
+//! Ray Tracing of Incoherent Rays"; Embree's BVH4): one node visit tests four boxes with the
+//! same instructions the binary tree spent on one. Boxes are f32, rounded outward from f64, and
+//! the slab test widens its far distance by `1 + 2γ(3)` (pbrt-v4 `Bounds3::IntersectP`), so a box
 //! never rejects a ray that hits its contents. Every quantity is a ratio or a comparison of
 //! lengths, so the tree of a scene scaled by 2^k is the same tree.
 
-use glam::{DVec3, Vec3, Vec3A};
+use glam::{DVec3, Vec3, Vec3A, Vec4};
 
 use super::sphere::gamma32;
 
-/// Most primitives in a leaf; larger groups are always split. Picked by gut feeling.
-const MAX_LEAF: usize = 8;
+/// Primitives per SIMD group: a leaf is one group, tested four lanes at once
+/// ([`super::sphere::candidates`]), and starts at a multiple of `GROUP` in [`Bvh::order`].
+pub const GROUP: usize = 4;
+/// Most primitives in a leaf: one group. Testing a group costs the same for one primitive as
+/// for four, so smaller sets are never split, and the SAH counts groups, not primitives.
+const MAX_LEAF: usize = GROUP;
 /// SAH bins along the split axis (pbrt-v4 uses 12).
 const BINS: usize = 12;
 /// Below this depth the SAH chooses splits; deeper, splits are at the object median, so the
 /// depth is at most `SAH_DEPTH + ⌈log2 n⌉ ≤ 40 + 32 = 72` for any u32 count: the traversal
 /// stack of [`STACK`] entries cannot overflow (it holds at most one entry per level).
 const SAH_DEPTH: u32 = 40;
-/// Traversal stack size; see [`SAH_DEPTH`] for why it suffices.
-const STACK: usize = 128;
+/// Traversal stack entries. The wide tree is no deeper than the binary one (at most 72 levels,
+/// see [`SAH_DEPTH`]), and each node visit pops one entry and pushes at most four, so the stack
+/// holds at most `3 · 72 + 1 = 217` entries.
+const STACK: usize = 256;
+/// Children per wide node: the lanes of an SSE register.
+const WIDTH: usize = 4;
 
 /// An axis-aligned box in f32.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,23 +85,50 @@ fn round_up(x: f64) -> f32 {
     if f64::from(f) < x { f.next_up() } else { f }
 }
 
-/// A flattened node: a leaf holds `count > 0` primitives from `first`; an interior node's first
-/// child is the next node and its second child is `first`, split along `axis`. The box is kept
-/// in SIMD vectors: the slab test then takes one vector operation per step for all three axes.
+/// A node of the binary tree the builder makes: a leaf holds `count > 0` primitives from
+/// `first`; an interior node's first child is the next node and its second child is `first`.
 #[derive(Clone, Copy, Debug)]
-struct Node {
-    min: Vec3A,
-    max: Vec3A,
+struct BinaryNode {
+    bounds: Aabb,
     first: u32,
-    count: u16,
-    axis: u16,
+    count: u32,
 }
+
+/// A node of the 4-wide tree: the boxes of up to four children, lane `i` holding child `i`, so
+/// that one slab test covers all four.
+#[derive(Clone, Copy, Debug)]
+struct WideNode {
+    /// Lower corners: x, y and z of the four children.
+    min: [Vec4; 3],
+    /// Upper corners.
+    max: [Vec4; 3],
+    /// Child `i`: a wide node's index when `count[i] == 0`, else the primitives
+    /// `first[i]..first[i] + count[i]`.
+    first: [u32; WIDTH],
+    count: [u32; WIDTH],
+    /// Bit `i` is set when lane `i` holds a child.
+    valid: u32,
+}
+
+impl WideNode {
+    const EMPTY: WideNode = WideNode {
+        min: [Vec4::ZERO; 3],
+        max: [Vec4::ZERO; 3],
+        first: [0; WIDTH],
+        count: [0; WIDTH],
+        valid: 0,
+    };
+}
+
+/// A padding entry of [`Bvh::order`]: no primitive.
+pub const HOLE: u32 = u32::MAX;
 
 /// The hierarchy. Primitives are referred to by their position in [`Bvh::order`].
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
-    nodes: Vec<Node>,
-    /// `order[i]` is the original index of the i-th primitive in leaf order.
+    nodes: Vec<WideNode>,
+    /// `order[i]` is the original index of the i-th primitive in leaf order, or [`HOLE`] where
+    /// a leaf's group is padded.
     pub order: Vec<u32>,
 }
 
@@ -99,7 +137,6 @@ pub struct Bvh {
 pub struct BoxRay {
     o: Vec3A,
     inv_d: Vec3A,
-    neg: [bool; 3],
 }
 
 impl BoxRay {
@@ -123,33 +160,47 @@ impl BoxRay {
         BoxRay {
             o: o.into(),
             inv_d: Vec3A::new(inv(d.x), inv(d.y), inv(d.z)),
-            neg: [d.x < 0.0, d.y < 0.0, d.z < 0.0],
         }
     }
 
-    /// Whether the ray meets the box within `(0, t_max)`, conservatively: the far distance is
-    /// widened by `1 + 2γ(3)` to cover the rounding of the slab distances (pbrt-v4
-    /// `Bounds3::IntersectP`).
+    /// Which of the node's four boxes the ray meets within `(0, t_max)` (bit `i` for lane `i`),
+    /// and each box's entry distance. Conservative: the far distance is widened by `1 + 2γ(3)`
+    /// to cover the rounding of the slab distances (pbrt-v4 `Bounds3::IntersectP`); widening
+    /// after taking the minimum over the axes is the same, as rounding is monotonic.
     #[inline(always)]
-    fn hits(&self, min: Vec3A, max: Vec3A, t_max: f32) -> bool {
-        let t0 = (min - self.o) * self.inv_d;
-        let t1 = (max - self.o) * self.inv_d;
-        let near = t0.min(t1);
-        let far = t0.max(t1) * (1.0 + 2.0 * gamma32(3));
-        let enter = near.max_element().max(0.0);
-        let exit = far.min_element().min(t_max);
-        enter <= exit
+    fn hits4(&self, node: &WideNode, t_max: f32) -> (u32, Vec4) {
+        let slab = |axis: usize| {
+            let o = Vec4::splat(self.o[axis]);
+            let inv = Vec4::splat(self.inv_d[axis]);
+            let t0 = (node.min[axis] - o) * inv;
+            let t1 = (node.max[axis] - o) * inv;
+            (t0.min(t1), t0.max(t1))
+        };
+        let (nx, fx) = slab(0);
+        let (ny, fy) = slab(1);
+        let (nz, fz) = slab(2);
+        let enter = nx.max(ny).max(nz).max(Vec4::ZERO);
+        let exit = (fx.min(fy).min(fz) * (1.0 + 2.0 * gamma32(3))).min(Vec4::splat(t_max));
+        (enter.cmple(exit).bitmask() & node.valid, enter)
     }
 }
 
-/// The traversal's node stack, kept by the caller so that it is not re-initialised per ray
-/// (zeroing 512 bytes per ray measured 6% of model1's render time).
+/// A child waiting on the traversal stack, with the distance at which the ray enters its box.
+#[derive(Clone, Copy, Debug, Default)]
+struct Pending {
+    first: u32,
+    count: u32,
+    enter: f32,
+}
+
+/// The traversal's stack, kept by the caller so that it is not re-initialised per ray
+/// (zeroing it per ray measured 6% of model1's render time).
 #[derive(Clone, Debug)]
-pub struct TraversalStack([u32; STACK]);
+pub struct TraversalStack([Pending; STACK]);
 
 impl Default for TraversalStack {
     fn default() -> Self {
-        TraversalStack([0; STACK])
+        TraversalStack([Pending::default(); STACK])
     }
 }
 
@@ -164,20 +215,117 @@ pub enum Visit {
 impl Bvh {
     /// Builds the hierarchy over the given primitive boxes.
     pub fn build(boxes: &[Aabb]) -> Bvh {
-        let mut bvh = Bvh {
-            nodes: Vec::with_capacity(2 * boxes.len()),
-            order: (0..boxes.len() as u32).collect(),
-        };
+        let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
+        let mut nodes = Vec::new();
         if !boxes.is_empty() {
             let centroids: Vec<DVec3> = boxes
                 .iter()
                 .map(|b| (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5)
                 .collect();
-            let mut order = std::mem::take(&mut bvh.order);
-            bvh.build_node(boxes, &centroids, &mut order, 0, 0);
-            bvh.order = order;
+            let mut binary = BinaryTree(Vec::with_capacity(2 * boxes.len()));
+            binary.build_node(boxes, &centroids, &mut order, 0, 0);
+            order = binary.align_leaves(&order);
+            nodes.reserve(binary.0.len() / 2 + 1);
+            binary.collapse(0, &mut nodes);
         }
-        bvh
+        Bvh { nodes, order }
+    }
+
+    /// Visits, near to far, the leaves whose boxes the ray meets within the current limit.
+    /// `leaf(first, count)` tests primitives `first..first + count` (in [`Bvh::order`]).
+    #[inline]
+    pub fn traverse(
+        &self,
+        ray: &BoxRay,
+        t_max: f32,
+        stack: &mut TraversalStack,
+        leaf: impl FnMut(usize, usize) -> Visit,
+    ) {
+        self.walk::<true>(ray, t_max, stack, leaf);
+    }
+
+    /// Visits, in no particular (but a fixed) order, the leaves whose boxes the ray meets within
+    /// `t_max`: for shadow rays, which need every crossing or any blocker, not the nearest.
+    #[inline]
+    pub fn traverse_any_order(
+        &self,
+        ray: &BoxRay,
+        t_max: f32,
+        stack: &mut TraversalStack,
+        leaf: impl FnMut(usize, usize) -> Visit,
+    ) {
+        self.walk::<false>(ray, t_max, stack, leaf);
+    }
+
+    #[inline(always)]
+    fn walk<const NEAR_FIRST: bool>(
+        &self,
+        ray: &BoxRay,
+        t_max: f32,
+        stack: &mut TraversalStack,
+        mut leaf: impl FnMut(usize, usize) -> Visit,
+    ) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut limit = t_max;
+        let stack = &mut stack.0;
+        let mut sp = 0usize;
+        let mut current = 0usize;
+        loop {
+            let node = &self.nodes[current];
+            let (mut mask, enter) = ray.hits4(node, limit);
+            // The children met. Near first: nearest last, so that it is popped first (an
+            // insertion sort of at most four; equal distances keep lane order, so the order is
+            // deterministic).
+            let base = sp;
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let entry = Pending {
+                    first: node.first[lane],
+                    count: node.count[lane],
+                    enter: enter[lane],
+                };
+                let mut at = sp;
+                if NEAR_FIRST {
+                    while at > base && stack[at - 1].enter < entry.enter {
+                        stack[at] = stack[at - 1];
+                        at -= 1;
+                    }
+                }
+                stack[at] = entry;
+                sp += 1;
+            }
+            loop {
+                if sp == 0 {
+                    return;
+                }
+                sp -= 1;
+                let entry = stack[sp];
+                // A hit found since this child was pushed may now lie before its box.
+                if NEAR_FIRST && entry.enter > limit {
+                    continue;
+                }
+                if entry.count == 0 {
+                    current = entry.first as usize;
+                    break;
+                }
+                match leaf(entry.first as usize, entry.count as usize) {
+                    Visit::Continue(t) => limit = t,
+                    Visit::Stop => return,
+                }
+            }
+        }
+    }
+}
+
+/// The binary tree the builder makes, flattened depth-first.
+struct BinaryTree(Vec<BinaryNode>);
+
+impl BinaryTree {
+    fn push(&mut self, node: BinaryNode) {
+        self.0.push(node);
     }
 
     /// Builds the node for `items` (a slice of `order` starting at `offset`) and returns its index.
@@ -192,15 +340,13 @@ impl Bvh {
         let bounds = items
             .iter()
             .fold(Aabb::EMPTY, |a, &i| a.union(boxes[i as usize]));
-        let index = self.nodes.len();
-        self.nodes.push(Node {
-            min: bounds.min.into(),
-            max: bounds.max.into(),
+        let index = self.0.len();
+        self.push(BinaryNode {
+            bounds,
             first: offset as u32,
-            count: items.len() as u16,
-            axis: 0,
+            count: items.len() as u32,
         });
-        if items.len() <= 2 {
+        if items.len() <= MAX_LEAF {
             return index;
         }
         // Centroid bounds pick the axis.
@@ -247,62 +393,86 @@ impl Bvh {
         let (left, right) = items.split_at_mut(mid);
         self.build_node(boxes, centroids, left, offset, depth + 1);
         let second = self.build_node(boxes, centroids, right, offset + mid, depth + 1);
-        let node = &mut self.nodes[index];
+        let node = &mut self.0[index];
         node.first = second as u32;
         node.count = 0;
-        node.axis = axis as u16;
         index
     }
 
-    /// Visits, near to far, the leaves whose boxes the ray meets within the current limit.
-    /// `leaf(first, count)` tests primitives `first..first + count` (in [`Bvh::order`]).
-    #[inline]
-    pub fn traverse(
-        &self,
-        ray: &BoxRay,
-        t_max: f32,
-        stack: &mut TraversalStack,
-        mut leaf: impl FnMut(usize, usize) -> Visit,
-    ) {
-        if self.nodes.is_empty() {
-            return;
+    /// Moves every leaf to start at a multiple of [`GROUP`], so that its primitives are one
+    /// SIMD group; returns the new order, with [`HOLE`] in the padding. Leaves come in
+    /// increasing `first` order in the depth-first array, so the order of primitives is kept.
+    fn align_leaves(&mut self, order: &[u32]) -> Vec<u32> {
+        let mut aligned = Vec::with_capacity(order.len() + order.len() / 2 + GROUP);
+        for node in &mut self.0 {
+            if node.count > 0 {
+                let first = node.first as usize;
+                node.first = aligned.len() as u32;
+                aligned.extend_from_slice(&order[first..first + node.count as usize]);
+                aligned.resize(aligned.len().next_multiple_of(GROUP), HOLE);
+            }
         }
-        let mut limit = t_max;
-        let stack = &mut stack.0;
-        let mut sp = 0usize;
-        let mut current = 0usize;
-        loop {
-            let node = &self.nodes[current];
-            if ray.hits(node.min, node.max, limit) {
-                if node.count > 0 {
-                    match leaf(node.first as usize, node.count as usize) {
-                        Visit::Continue(t) => limit = t,
-                        Visit::Stop => return,
-                    }
-                } else {
-                    // Near child first: the second child lies on the positive side of the split.
-                    let (near, far) = if ray.neg[node.axis as usize] {
-                        (node.first as usize, current + 1)
-                    } else {
-                        (current + 1, node.first as usize)
-                    };
-                    stack[sp] = far as u32;
-                    sp += 1;
-                    current = near;
-                    continue;
+        aligned
+    }
+
+    /// The children of binary node `b`, as an interior node's two children.
+    fn children(&self, b: usize) -> [usize; 2] {
+        [b + 1, self.0[b].first as usize]
+    }
+
+    /// Appends the wide node for the binary subtree at `b` (and its descendants) to `wide`,
+    /// returning its index. Its children are found by opening the interior node with the
+    /// largest box among the current ones until there are four (Dammertz et al. 2008, §3).
+    fn collapse(&self, b: usize, wide: &mut Vec<WideNode>) -> u32 {
+        let index = wide.len();
+        wide.push(WideNode::EMPTY);
+        let mut kids: Vec<usize> = if self.0[b].count > 0 {
+            vec![b]
+        } else {
+            self.children(b).to_vec()
+        };
+        while kids.len() < WIDTH {
+            let mut open: Option<(usize, f64)> = None;
+            for (pos, &k) in kids.iter().enumerate() {
+                let area = self.0[k].bounds.area();
+                if self.0[k].count == 0 && open.is_none_or(|(_, best)| area > best) {
+                    open = Some((pos, area));
                 }
             }
-            if sp == 0 {
-                return;
-            }
-            sp -= 1;
-            current = stack[sp] as usize;
+            let Some((pos, _)) = open else {
+                break;
+            };
+            let [a, c] = self.children(kids[pos]);
+            kids[pos] = a;
+            kids.insert(pos + 1, c);
         }
+        let mut node = WideNode::EMPTY;
+        for (lane, &k) in kids.iter().enumerate() {
+            let child = self.0[k];
+            for axis in 0..3 {
+                node.min[axis][lane] = child.bounds.min[axis];
+                node.max[axis][lane] = child.bounds.max[axis];
+            }
+            node.valid |= 1 << lane;
+            if child.count > 0 {
+                node.first[lane] = child.first;
+                node.count[lane] = child.count;
+            } else {
+                node.first[lane] = self.collapse(k, wide);
+            }
+        }
+        wide[index] = node;
+        index as u32
     }
 }
 
+/// The SIMD groups `n` primitives fill: the cost of testing them.
+fn groups(n: usize) -> f64 {
+    n.div_ceil(GROUP) as f64
+}
+
 /// The binned-SAH split of `items` along `axis`: partitions `items` and returns the split
-/// position, or `None` when a leaf is cheaper (cost model: traversal 1, each primitive 1).
+/// position, or `None` when a leaf is cheaper (cost model: traversal 1, each group of primitives 1).
 fn sah_split(
     boxes: &[Aabb],
     centroids: &[DVec3],
@@ -341,14 +511,14 @@ fn sah_split(
         if n == 0 || right_count[b + 1] == 0 {
             continue;
         }
-        let cost = acc.area() * n as f64 + right_area[b + 1] * right_count[b + 1] as f64;
+        let cost = acc.area() * groups(n) + right_area[b + 1] * groups(right_count[b + 1]);
         if cost < best.0 {
             best = (cost, b);
         }
     }
     let total = bounds.area();
     let split_cost = 1.0 + best.0 / total;
-    if !(best.0 < f64::INFINITY) || (items.len() <= MAX_LEAF && !(split_cost < items.len() as f64))
+    if !(best.0 < f64::INFINITY) || (items.len() <= MAX_LEAF && !(split_cost < groups(items.len())))
     {
         return None;
     }
@@ -384,7 +554,8 @@ mod tests {
             .collect();
         let bvh = Bvh::build(&boxes);
         let mut seen = vec![false; boxes.len()];
-        for &i in &bvh.order {
+        for &i in bvh.order.iter().filter(|&&i| i != HOLE) {
+            assert!(!seen[i as usize]);
             seen[i as usize] = true;
         }
         assert!(seen.iter().all(|&s| s));
@@ -398,6 +569,7 @@ mod tests {
             |first, count| {
                 for k in first..first + count {
                     let i = bvh.order[k] as usize;
+                    assert!(first.is_multiple_of(GROUP) && count <= GROUP);
                     if i.is_multiple_of(100) {
                         found.push(i);
                     }

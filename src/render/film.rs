@@ -9,6 +9,7 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use crate::scene::Scene;
 
@@ -57,6 +58,14 @@ impl Image {
     pub fn to_rgb8(&self) -> Vec<u8> {
         self.rgb.iter().map(|&v| to_u8(v)).collect()
     }
+}
+
+/// A channel's fixed-point sum as a value: times `scale` (the fixed-point unit over the sample
+/// count). Via i64: u64-to-f64 is a branchy sequence on x86-64, i64-to-f64 one instruction;
+/// sums past 2^63 (2^31 units of radiance) saturate there.
+#[inline]
+fn channel(sum: u64, scale: f64) -> f32 {
+    (sum.min(i64::MAX as u64) as i64 as f64 * scale) as f32
 }
 
 /// One channel to 8 bits: clamp to [0, 1] (NaN to 0), scale, round half up (`+ ½` and
@@ -116,10 +125,8 @@ impl Film {
     pub fn to_rgb_f32(&self) -> Vec<f32> {
         let scale = 1.0 / (FIXED_ONE * f64::from(self.samples));
         self.sums
-            .iter()
-            // Via i64: u64-to-f64 is a branchy sequence on x86-64, i64-to-f64 one instruction.
-            // Sums past 2^63 (2^31 units of radiance) saturate there.
-            .map(|s| (s.load(Ordering::Relaxed).min(i64::MAX as u64) as i64 as f64 * scale) as f32)
+            .par_iter()
+            .map(|s| channel(s.load(Ordering::Relaxed), scale))
             .collect()
     }
 
@@ -132,9 +139,16 @@ impl Film {
         }
     }
 
-    /// The current image in 8-bit RGB, clamped to [0, 1], no gamma.
+    /// The current image in 8-bit RGB, clamped to [0, 1], no gamma: [`Film::to_image`] then
+    /// [`Image::to_rgb8`] in one pass, with the same arithmetic.
+    /// Parallel: the conversion is a memory-bound pass over the film (about 20 ms for 1080p on
+    /// one core), and the order of the output does not depend on the split.
     pub fn to_rgb8(&self) -> Vec<u8> {
-        self.to_image().to_rgb8()
+        let scale = 1.0 / (FIXED_ONE * f64::from(self.samples));
+        self.sums
+            .par_iter()
+            .map(|s| to_u8(channel(s.load(Ordering::Relaxed), scale)))
+            .collect()
     }
 }
 

@@ -20,6 +20,19 @@ pub fn hit(o: DVec3, d: DVec3, normal: DVec3, offset: f64, t_max: f64) -> Option
     if t > 0.0 && t < t_max { Some(t) } else { None }
 }
 
+/// Whether the segment `(0, t_max)` of the ray crosses the plane: [`hit`]'s test without its
+/// division (the shadow-ray test). `t = num/denom` lies in `(0, t_max)` iff `num` and `denom`
+/// are nonzero with the same sign and `|num| < t_max·|denom|`; the two forms can differ only
+/// where `t` rounds to `t_max`, or underflows to 0.
+#[inline(always)]
+pub fn crosses(o: DVec3, d: DVec3, normal: DVec3, offset: f64, t_max: f64) -> bool {
+    let denom = normal.dot(d);
+    let num = offset - normal.dot(o);
+    // NaN fails every comparison.
+    let same_side = (num > 0.0 && denom > 0.0) || (num < 0.0 && denom < 0.0);
+    same_side && num.abs() < t_max * denom.abs()
+}
+
 /// The hit point at `t`, re-projected onto the plane in f64, then rounded to f32.
 ///
 /// Error bound as for spheres (see [`super::sphere::surface_point`]): `γ32(4)·|p_i|` for the
@@ -41,6 +54,36 @@ pub fn surface_point(o: DVec3, d: DVec3, t: f64, normal: DVec3, offset: f64) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn crosses_agrees_with_hit() {
+        let n = DVec3::new(0.3, 0.9, -0.2).normalize();
+        for i in 0..2000 {
+            let a = f64::from(i) * 0.7;
+            let o = DVec3::new(a.sin() * 3.0, (a * 1.3).cos() * 3.0, (a * 0.4).sin());
+            let d = DVec3::new((a * 2.1).cos(), (a * 0.9).sin(), (a * 1.7).cos()).normalize();
+            for t_max in [0.5, 2.0, 10.0, f64::INFINITY] {
+                let t = (0.4 - n.dot(o)) / n.dot(d);
+                if (t - t_max).abs() < 1e-9 {
+                    continue;
+                }
+                assert_eq!(
+                    crosses(o, d, n, 0.4, t_max),
+                    hit(o, d, n, 0.4, t_max).is_some()
+                );
+            }
+        }
+        assert!(!crosses(DVec3::Y, DVec3::X, DVec3::Y, 0.0, f64::INFINITY));
+        assert!(!crosses(
+            DVec3::Y,
+            DVec3::new(f64::NAN, -1.0, 0.0),
+            DVec3::Y,
+            0.0,
+            5.0
+        ));
+        assert!(crosses(DVec3::Y, -DVec3::Y, DVec3::Y, 0.0, 5.0));
+        assert!(!crosses(DVec3::Y, -DVec3::Y, DVec3::Y, 0.0, 0.5));
+    }
 
     #[test]
     fn parallel_and_nan_rays_miss() {

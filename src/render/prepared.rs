@@ -5,15 +5,15 @@
 //! from the origin render like the same scene at the origin: f32 rounds positions to ulp(|x|),
 //! and after the translation |x| is the distance from the eye, not from the world origin.
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec3, Vec4};
 
-use super::bvh::{Aabb, BoxRay, Bvh, TraversalStack, Visit};
+use super::bvh::{Aabb, BoxRay, Bvh, GROUP, HOLE, TraversalStack, Visit};
 use super::camera::PinholeCamera;
 use super::light::PreparedLight;
 use super::media::MediaStack;
 use super::plane;
 use super::spawn::Spawn;
-use super::sphere::{self, SurfacePoint};
+use super::sphere::{self, GroupRay, SphereGroup, SurfacePoint};
 use crate::scene::{LightKind, Material, Scene};
 
 /// A material in f32.
@@ -52,7 +52,9 @@ impl From<&Material> for PreparedMaterial {
     }
 }
 
-/// Spheres as structure-of-arrays, in BVH leaf order.
+/// Spheres as structure-of-arrays, in BVH leaf order: each leaf is a group of [`GROUP`] slots
+/// starting at a multiple of `GROUP`, padded with empty slots (radius 0, the default material;
+/// the traversal never tests them).
 #[derive(Clone, Debug, Default)]
 pub struct Spheres {
     /// Centre x, camera-relative.
@@ -65,6 +67,8 @@ pub struct Spheres {
     pub r: Vec<f32>,
     /// Material index (always valid).
     pub material: Vec<u32>,
+    /// The same spheres four to a SIMD group: `groups[k]` holds slots `GROUP·k..GROUP·(k + 1)`.
+    pub groups: Vec<SphereGroup>,
 }
 
 impl Spheres {
@@ -173,14 +177,31 @@ impl PreparedScene {
         let bvh = Bvh::build(&boxes);
         let mut spheres = Spheres::default();
         for &i in &bvh.order {
-            let sp = &scene.spheres[i as usize];
-            let c = centers[i as usize];
+            let (c, r, m) = if i == HOLE {
+                (Vec3::ZERO, 0.0, default_material)
+            } else {
+                let sp = &scene.spheres[i as usize];
+                (centers[i as usize], sp.radius as f32, material(sp.material))
+            };
             spheres.cx.push(c.x);
             spheres.cy.push(c.y);
             spheres.cz.push(c.z);
-            spheres.r.push(sp.radius as f32);
-            spheres.material.push(material(sp.material));
+            spheres.r.push(r);
+            spheres.material.push(m);
         }
+        let lanes = |v: &[f32]| Vec4::from_slice(v);
+        spheres.groups = (0..spheres.r.len())
+            .step_by(GROUP)
+            .map(|k| {
+                let r = lanes(&spheres.r[k..k + GROUP]);
+                SphereGroup {
+                    cx: lanes(&spheres.cx[k..k + GROUP]),
+                    cy: lanes(&spheres.cy[k..k + GROUP]),
+                    cz: lanes(&spheres.cz[k..k + GROUP]),
+                    r2: r * r,
+                }
+            })
+            .collect();
 
         let planes: Vec<PreparedPlane> = scene
             .planes
@@ -320,9 +341,14 @@ impl PreparedScene {
         }
         let s = &self.spheres;
         let ray = BoxRay::new(o, d);
+        let group_ray = GroupRay::new(o, d);
         self.bvh
             .traverse(&ray, t_max as f32, stack, |first, count| {
-                for i in first..first + count {
+                let mut lanes =
+                    sphere::candidates(&group_ray, &s.groups[first / GROUP]) & lane_mask(count);
+                while lanes != 0 {
+                    let i = first + lanes.trailing_zeros() as usize;
+                    lanes &= lanes - 1;
                     let c = s.center(i);
                     if let Some(t) = sphere::nearest(o64, d64, c, s.r[i].into(), t_max) {
                         t_max = t;
@@ -376,7 +402,6 @@ impl PreparedScene {
         let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
         let limit = f64::from(t_max);
         let mut t = 1.0f32;
-        let mut blocked = false;
         let mut cross = |transparency: f32| {
             if !(transparency > 0.0) {
                 return false;
@@ -385,7 +410,7 @@ impl PreparedScene {
             !(t * w_max < self.cutoff)
         };
         for p in &self.planes {
-            if plane::hit(o64, d64, p.normal.as_dvec3(), p.offset.into(), limit).is_some()
+            if plane::crosses(o64, d64, p.normal.as_dvec3(), p.offset.into(), limit)
                 && !cross(self.materials[p.material as usize].transparency)
             {
                 return Shadow::Blocked;
@@ -393,23 +418,37 @@ impl PreparedScene {
         }
         let s = &self.spheres;
         let ray = BoxRay::new(o, d);
-        self.bvh.traverse(&ray, t_max, stack, |first, count| {
-            for i in first..first + count {
-                if sphere::crosses(o64, d64, s.center(i), s.r[i].into(), limit)
-                    && !cross(self.materials[s.material[i] as usize].transparency)
-                {
-                    blocked = true;
-                    return Visit::Stop;
+        let group_ray = GroupRay::new(o, d);
+        let mut blocked = false;
+        // Any order serves: every crossing counts, and any blocker ends the walk.
+        self.bvh
+            .traverse_any_order(&ray, t_max, stack, |first, count| {
+                let mut lanes =
+                    sphere::candidates(&group_ray, &s.groups[first / GROUP]) & lane_mask(count);
+                while lanes != 0 {
+                    let i = first + lanes.trailing_zeros() as usize;
+                    lanes &= lanes - 1;
+                    if sphere::crosses(o64, d64, s.center(i), s.r[i].into(), limit)
+                        && !cross(self.materials[s.material[i] as usize].transparency)
+                    {
+                        blocked = true;
+                        return Visit::Stop;
+                    }
                 }
-            }
-            Visit::Continue(t_max)
-        });
+                Visit::Continue(t_max)
+            });
         if blocked {
             Shadow::Blocked
         } else {
             Shadow::Clear(t)
         }
     }
+}
+
+/// The lanes of a group holding `count` primitives.
+#[inline(always)]
+fn lane_mask(count: usize) -> u32 {
+    (1u32 << count) - 1
 }
 
 /// The smallest f32 not below `x` (infinity stays infinity).

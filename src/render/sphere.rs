@@ -7,7 +7,7 @@
 //! near a huge sphere (`shared/NUMERICS.md`); in f64, `f = o − center` is exact for f32 inputs.
 //! Every comparison is written so that NaN fails it: rays with NaN or infinite components miss.
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec3, Vec4};
 
 /// The two roots `(t_near, t_far)` of a unit-direction ray against a sphere, `None` on a miss.
 ///
@@ -48,10 +48,104 @@ pub fn nearest(o: DVec3, d: DVec3, center: DVec3, radius: f64, t_max: f64) -> Op
     }
 }
 
-/// Whether the segment `(0, t_max)` of the ray crosses the sphere's surface at least once.
+/// Whether the segment `(0, t_max)` of the ray crosses the sphere's surface at least once: the
+/// shadow-ray test, which needs no root, so it takes neither a square root nor a division.
+///
+/// With `|d| = 1`, `g(t) = |f + t·d|² − r² = t² + 2bt + c` (RTG ch. 7's terms) is convex, and
+/// negative exactly inside the sphere. From inside (`c < 0`) the segment crosses iff it ends
+/// outside, `g(t_max) > 0`. From outside (`c > 0`) it needs the sphere ahead (`b < 0`) and met
+/// (the perpendicular-offset discriminant ≥ 0, as in [`roots`]), and then it crosses iff it
+/// ends inside (`g(t_max) < 0`) or beyond the vertex `−b` (then past both roots). From the
+/// surface (`c = 0`) the other root is `−2b`. These are the sign decisions [`nearest`] makes
+/// (the sign of `c/q` is that of `c`); only where `g(t_max)` rounds to about zero, the light
+/// on the surface itself, can the two disagree. NaN fails every comparison, so it misses.
 #[inline(always)]
 pub fn crosses(o: DVec3, d: DVec3, center: DVec3, radius: f64, t_max: f64) -> bool {
-    nearest(o, d, center, radius, t_max).is_some()
+    let f = o - center;
+    let b = f.dot(d);
+    let r2 = radius * radius;
+    let c = f.dot(f) - r2;
+    // g(t_max), for finite t_max (the far end of a directional light's ray is outside).
+    let g_end = || t_max * t_max + 2.0 * b * t_max + c;
+    let finite = t_max < f64::INFINITY;
+    if c < 0.0 {
+        return !finite || g_end() > 0.0;
+    }
+    if !(b < 0.0) {
+        return false;
+    }
+    if c == 0.0 {
+        return !finite || g_end() > 0.0;
+    }
+    let perp = f - b * d;
+    if !(r2 - perp.dot(perp) >= 0.0) {
+        return false;
+    }
+    !finite || -b < t_max || g_end() < 0.0
+}
+
+/// Four spheres, one per SIMD lane (a BVH leaf's group), for [`candidates`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SphereGroup {
+    /// Centre x of each lane's sphere.
+    pub cx: Vec4,
+    /// Centre y.
+    pub cy: Vec4,
+    /// Centre z.
+    pub cz: Vec4,
+    /// Radius squared.
+    pub r2: Vec4,
+}
+
+/// A ray's origin and direction, each component in every lane.
+#[derive(Clone, Copy, Debug)]
+pub struct GroupRay {
+    o: [Vec4; 3],
+    d: [Vec4; 3],
+}
+
+impl GroupRay {
+    /// From the ray's f32 origin and direction.
+    #[inline]
+    pub fn new(o: Vec3, d: Vec3) -> Self {
+        GroupRay {
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
+        }
+    }
+}
+
+/// Relative bound on the f32 rounding of `candidates`' discriminant, as a fraction of
+/// `|f|² + r²`. Each of `f`, `b = f·d`, `f − b·d` and the two sums of squares is a handful of
+/// roundings whose errors are at most a few `u·|f|` (or `u·|f|²`, `u·r²` for the squares), which
+/// adds up to about `γ(24)·(|f|² + r²)`; `γ(64)` leaves a margin over that estimate. Relative,
+/// so the test is unchanged when a scene is scaled by 2^k.
+const FILTER_BOUND: f32 = gamma32(64);
+
+/// The lanes of `group` whose sphere the ray may meet (bit `i` for lane `i`): a conservative
+/// f32 test of four spheres at once, so that the exact f64 test ([`nearest`], [`crosses`]) runs
+/// only where it can succeed. A lane is dropped only when its f32 discriminant `r² − |f −
+/// (f·d)d|²` is below `−FILTER_BOUND·(|f|² + r²)`, so the f64 one is surely negative too, or when
+/// the origin is surely outside (`|f|² − r²` above that bound) with the centre surely behind
+/// (`f·d > 0` by more than its rounding): both roots are then behind the origin. NaN and
+/// overflow keep a lane, for the f64 test to decide, so every decision is the f64 test's.
+#[inline(always)]
+pub fn candidates(ray: &GroupRay, group: &SphereGroup) -> u32 {
+    let fx = ray.o[0] - group.cx;
+    let fy = ray.o[1] - group.cy;
+    let fz = ray.o[2] - group.cz;
+    let b = fx * ray.d[0] + fy * ray.d[1] + fz * ray.d[2];
+    let px = fx - b * ray.d[0];
+    let py = fy - b * ray.d[1];
+    let pz = fz - b * ray.d[2];
+    let ff = fx * fx + fy * fy + fz * fz;
+    let margin = (ff + group.r2) * FILTER_BOUND;
+    let disc = group.r2 - (px * px + py * py + pz * pz);
+    let missed = disc.cmplt(-margin);
+    let behind = (ff - group.r2).cmpgt(margin)
+        & b.cmpgt(Vec4::ZERO)
+        & (b * b).cmpgt(ff * (FILTER_BOUND * FILTER_BOUND));
+    !(missed | behind).bitmask() & 0b1111
 }
 
 /// A surface point with its outward normal and a per-component bound on its rounding error.
@@ -112,11 +206,60 @@ mod tests {
         );
     }
 
+    /// `crosses` agrees with the roots wherever the decision is not within rounding of a tie.
+    #[test]
+    fn crosses_agrees_with_the_roots() {
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (mut checked, mut crossing) = (0, 0);
+        for _ in 0..200_000 {
+            let o = DVec3::new(next(), next(), next()) * 4.0;
+            let center = DVec3::new(next(), next(), next()) * 2.0;
+            // Roughly towards the sphere, so that both outcomes are common.
+            let d = (center - o + DVec3::new(next(), next(), next()) * 2.0).normalize();
+            let radius = 0.1 + next().abs() * 2.0;
+            let t_max = if next() > 0.9 {
+                f64::INFINITY
+            } else {
+                next().abs() * 8.0
+            };
+            let f = o - center;
+            let g = |t: f64| (f + t * d).length_squared() - radius * radius;
+            // Skip near-ties: an end on the surface, or a tangent ray.
+            let perp = f - f.dot(d) * d;
+            if g(0.0).abs() < 1e-9
+                || (t_max.is_finite() && g(t_max).abs() < 1e-9)
+                || (radius * radius - perp.length_squared()).abs() < 1e-9
+            {
+                continue;
+            }
+            let expected = nearest(o, d, center, radius, t_max).is_some();
+            assert_eq!(
+                crosses(o, d, center, radius, t_max),
+                expected,
+                "{o} {d} {center} {radius} {t_max}"
+            );
+            checked += 1;
+            crossing += usize::from(expected);
+        }
+        // Both outcomes were exercised, many times.
+        assert!(
+            checked > 150_000 && crossing > 20_000 && checked - crossing > 20_000,
+            "{checked} checked, {crossing} crossing"
+        );
+    }
+
     #[test]
     fn nan_and_inf_rays_miss() {
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let o = DVec3::new(bad, 0.0, -5.0);
             assert_eq!(nearest(o, DVec3::Z, DVec3::ZERO, 1.0, f64::INFINITY), None);
+            assert!(!crosses(o, DVec3::Z, DVec3::ZERO, 1.0, f64::INFINITY));
             let d = DVec3::new(0.0, bad, 1.0);
             assert_eq!(
                 nearest(

@@ -200,7 +200,7 @@ impl ViewerApp {
             self.message = "nothing to save yet".into();
             return;
         };
-        self.message = match write_image(&film.to_image(), &self.output) {
+        self.message = match write_image(film.as_ref(), &self.output) {
             Ok(()) => format!("saved {}", self.output.display()),
             Err(e) => format!("error: {e}"),
         };
