@@ -309,7 +309,7 @@ fn shadow_terminator_is_not_falsely_shadowed() {
     });
     let prepared = PreparedScene::new(&scene);
     let c = prepared.spheres.center(0);
-    let r = f64::from(prepared.spheres.r[0]);
+    let r = f64::from(prepared.spheres.radius(0));
     let light = (c + DVec3::new(0.0, 1e4, 0.0)).as_vec3();
     let mut tested = 0;
     for i in 0..4000 {

@@ -4,9 +4,11 @@
 //! channel. Integer addition is associative, so the image is bit-identical whatever order rays
 //! finish in — for any thread count and any queue capacity. Workers accumulate a tile privately
 //! and publish it into the film's atomics with relaxed stores (each tile has one writer), so a
-//! viewer can read the film at any time and see whole contributions.
+//! viewer can read the film at any time and see whole contributions. Every pixel belongs to one
+//! tile, so the film itself sums nothing: it keeps each channel's published value as f32 bits,
+//! converted from the fixed-point sum by one fixed formula (half the memory of the sums).
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU32, Ordering};
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -31,8 +33,9 @@ pub struct Film {
     width: u32,
     height: u32,
     samples: u32,
-    /// Per pixel, row-major from the top-left, three fixed-point channel sums.
-    sums: Vec<AtomicU64>,
+    /// Per pixel, row-major from the top-left, three channel values (f32 bits): the sums
+    /// published so far over the sample count.
+    values: Vec<AtomicU32>,
 }
 
 /// A linear RGB image in f32, unclamped.
@@ -84,7 +87,7 @@ impl Film {
             width,
             height,
             samples: samples.max(1),
-            sums: (0..n).map(|_| AtomicU64::new(0)).collect(),
+            values: (0..n).map(|_| AtomicU32::new(0)).collect(),
         }
     }
 
@@ -113,20 +116,20 @@ impl Film {
     /// three channels each, for the rectangle whose top-left pixel is `(x0, y0)`.
     pub(crate) fn publish(&self, x0: u32, y0: u32, w: u32, sums: &[u64]) {
         let stride = 3 * self.width as usize;
+        let scale = 1.0 / (FIXED_ONE * f64::from(self.samples));
         for (row, chunk) in sums.chunks_exact(3 * w as usize).enumerate() {
             let start = (y0 as usize + row) * stride + 3 * x0 as usize;
-            for (dst, &v) in self.sums[start..start + chunk.len()].iter().zip(chunk) {
-                dst.store(v, Ordering::Relaxed);
+            for (dst, &v) in self.values[start..start + chunk.len()].iter().zip(chunk) {
+                dst.store(channel(v, scale).to_bits(), Ordering::Relaxed);
             }
         }
     }
 
     /// The current image: linear, unclamped, each pixel's sum divided by the sample count.
     pub fn to_rgb_f32(&self) -> Vec<f32> {
-        let scale = 1.0 / (FIXED_ONE * f64::from(self.samples));
-        self.sums
+        self.values
             .par_iter()
-            .map(|s| channel(s.load(Ordering::Relaxed), scale))
+            .map(|v| f32::from_bits(v.load(Ordering::Relaxed)))
             .collect()
     }
 
@@ -140,14 +143,12 @@ impl Film {
     }
 
     /// The current image in 8-bit RGB, clamped to [0, 1], no gamma: [`Film::to_image`] then
-    /// [`Image::to_rgb8`] in one pass, with the same arithmetic.
-    /// Parallel: the conversion is a memory-bound pass over the film (about 20 ms for 1080p on
-    /// one core), and the order of the output does not depend on the split.
+    /// [`Image::to_rgb8`] in one pass. Parallel: a memory-bound pass over the film, whose
+    /// output does not depend on the split.
     pub fn to_rgb8(&self) -> Vec<u8> {
-        let scale = 1.0 / (FIXED_ONE * f64::from(self.samples));
-        self.sums
+        self.values
             .par_iter()
-            .map(|s| to_u8(channel(s.load(Ordering::Relaxed), scale)))
+            .map(|v| to_u8(f32::from_bits(v.load(Ordering::Relaxed))))
             .collect()
     }
 }

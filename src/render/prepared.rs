@@ -57,14 +57,9 @@ impl From<&Material> for PreparedMaterial {
 /// the traversal never tests them).
 #[derive(Clone, Debug, Default)]
 pub struct Spheres {
-    /// Centre x, camera-relative.
-    pub cx: Vec<f32>,
-    /// Centre y, camera-relative.
-    pub cy: Vec<f32>,
-    /// Centre z, camera-relative.
-    pub cz: Vec<f32>,
-    /// Radius.
-    pub r: Vec<f32>,
+    /// Centre (camera-relative) and radius, one entry per slot: one bounds check and one load
+    /// per exact test.
+    pub data: Vec<[f32; 4]>,
     /// Material index (always valid).
     pub material: Vec<u32>,
     /// The same spheres four to a SIMD group: `groups[k]` holds slots `GROUP·k..GROUP·(k + 1)`.
@@ -72,10 +67,35 @@ pub struct Spheres {
 }
 
 impl Spheres {
+    /// Slots, padding included: sphere object ids are `0..len()`.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.data.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+
     /// Centre of sphere `i`, in f64.
     #[inline(always)]
     pub fn center(&self, i: usize) -> DVec3 {
-        DVec3::new(self.cx[i].into(), self.cy[i].into(), self.cz[i].into())
+        let [x, y, z, _] = self.data[i];
+        DVec3::new(x.into(), y.into(), z.into())
+    }
+
+    /// Centre and radius of sphere `i`, in f64.
+    #[inline(always)]
+    pub fn center_radius(&self, i: usize) -> (DVec3, f64) {
+        let [x, y, z, r] = self.data[i];
+        (DVec3::new(x.into(), y.into(), z.into()), r.into())
+    }
+
+    /// Radius of sphere `i`.
+    #[inline(always)]
+    pub fn radius(&self, i: usize) -> f32 {
+        self.data[i][3]
     }
 }
 
@@ -183,21 +203,19 @@ impl PreparedScene {
                 let sp = &scene.spheres[i as usize];
                 (centers[i as usize], sp.radius as f32, material(sp.material))
             };
-            spheres.cx.push(c.x);
-            spheres.cy.push(c.y);
-            spheres.cz.push(c.z);
-            spheres.r.push(r);
+            spheres.data.push([c.x, c.y, c.z, r]);
             spheres.material.push(m);
         }
-        let lanes = |v: &[f32]| Vec4::from_slice(v);
-        spheres.groups = (0..spheres.r.len())
-            .step_by(GROUP)
-            .map(|k| {
-                let r = lanes(&spheres.r[k..k + GROUP]);
+        spheres.groups = spheres
+            .data
+            .chunks_exact(GROUP)
+            .map(|g| {
+                let lane = |k: usize| Vec4::new(g[0][k], g[1][k], g[2][k], g[3][k]);
+                let r = lane(3);
                 SphereGroup {
-                    cx: lanes(&spheres.cx[k..k + GROUP]),
-                    cy: lanes(&spheres.cy[k..k + GROUP]),
-                    cz: lanes(&spheres.cz[k..k + GROUP]),
+                    cx: lane(0),
+                    cy: lane(1),
+                    cz: lane(2),
                     r2: r * r,
                 }
             })
@@ -280,7 +298,7 @@ impl PreparedScene {
     /// back half-space holds it, then spheres by decreasing radius (ties by id). The tests are
     /// the intersection code's own: `c = f·f − r² < 0` in f64 from the f32 data.
     fn media_at_eye(&self) -> MediaStack {
-        let ns = self.spheres.r.len();
+        let ns = self.spheres.len();
         let mut inside: Vec<(f32, u32)> = Vec::new();
         let mut stack = MediaStack::EMPTY;
         for (j, p) in self.planes.iter().enumerate() {
@@ -291,9 +309,9 @@ impl PreparedScene {
         for i in 0..ns {
             let m = self.materials[self.spheres.material[i] as usize];
             let f = -self.spheres.center(i);
-            let r = f64::from(self.spheres.r[i]);
+            let r = f64::from(self.spheres.radius(i));
             if m.transparency > 0.0 && f.dot(f) - r * r < 0.0 {
-                inside.push((self.spheres.r[i], i as u32));
+                inside.push((self.spheres.radius(i), i as u32));
             }
         }
         inside.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
@@ -306,7 +324,7 @@ impl PreparedScene {
     /// The material of object `id`.
     #[inline]
     pub fn material(&self, id: u32) -> &PreparedMaterial {
-        let ns = self.spheres.r.len();
+        let ns = self.spheres.len();
         let m = if (id as usize) < ns {
             self.spheres.material[id as usize]
         } else {
@@ -327,7 +345,7 @@ impl PreparedScene {
             return None;
         }
         let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
-        let ns = self.spheres.r.len();
+        let ns = self.spheres.len();
         let mut best: Option<Hit> = None;
         let mut t_max = f64::INFINITY;
         for (j, p) in self.planes.iter().enumerate() {
@@ -349,8 +367,8 @@ impl PreparedScene {
                 while lanes != 0 {
                     let i = first + lanes.trailing_zeros() as usize;
                     lanes &= lanes - 1;
-                    let c = s.center(i);
-                    if let Some(t) = sphere::nearest(o64, d64, c, s.r[i].into(), t_max) {
+                    let (c, r) = s.center_radius(i);
+                    if let Some(t) = sphere::nearest(o64, d64, c, r, t_max) {
                         t_max = t;
                         best = Some(Hit {
                             t,
@@ -368,11 +386,11 @@ impl PreparedScene {
     #[inline]
     pub fn surface_point(&self, o: Vec3, d: Vec3, hit: Hit) -> SurfacePoint {
         let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
-        let ns = self.spheres.r.len();
+        let ns = self.spheres.len();
         let i = hit.object as usize;
         if i < ns {
-            let r = self.spheres.r[i].into();
-            sphere::surface_point(o64, d64, hit.t, self.spheres.center(i), r)
+            let (c, r) = self.spheres.center_radius(i);
+            sphere::surface_point(o64, d64, hit.t, c, r)
         } else {
             let p = &self.planes[i - ns];
             plane::surface_point(o64, d64, hit.t, p.normal.as_dvec3(), p.offset.into())
@@ -428,7 +446,8 @@ impl PreparedScene {
                 while lanes != 0 {
                     let i = first + lanes.trailing_zeros() as usize;
                     lanes &= lanes - 1;
-                    if sphere::crosses(o64, d64, s.center(i), s.r[i].into(), limit)
+                    let (c, r) = s.center_radius(i);
+                    if sphere::crosses(o64, d64, c, r, limit)
                         && !cross(self.materials[s.material[i] as usize].transparency)
                     {
                         blocked = true;
