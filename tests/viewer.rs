@@ -22,13 +22,15 @@ sphere { center: (1.1, 1, 0), radius: 1, material: mirror }
 sphere { center: (0, 1.5, -11), radius: 0.6, material: red }
 ";
 
-/// A fresh folder holding `scene.scene` with `text`.
-fn scene_file(test: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rayq-viewer-{}-{test}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("scene.scene");
+/// A fresh folder holding `scene.scene` with `text`; the folder goes when the guard is dropped.
+fn scene_file(test: &str, text: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::Builder::new()
+        .prefix(&format!("rayq-viewer-{test}-"))
+        .tempdir()
+        .unwrap();
+    let path = dir.path().join("scene.scene");
     std::fs::write(&path, text).unwrap();
-    path
+    (dir, path)
 }
 
 fn harness(path: &Path) -> Harness<'static, ViewerApp> {
@@ -69,7 +71,7 @@ fn preview(h: &Harness<'_, ViewerApp>) -> ([usize; 2], Vec<u8>) {
 
 #[test]
 fn toggling_reflections_changes_the_mirrors() {
-    let path = scene_file("reflections", SCENE);
+    let (_dir, path) = scene_file("reflections", SCENE);
     let mut h = harness(&path);
     settle(&mut h);
     let (size, with) = preview(&h);
@@ -105,7 +107,7 @@ fn toggling_reflections_changes_the_mirrors() {
 
 #[test]
 fn a_key_press_moves_the_camera() {
-    let path = scene_file("keys", SCENE);
+    let (_dir, path) = scene_file("keys", SCENE);
     let mut h = harness(&path);
     h.run_steps(2);
     let before = h.state().controller().unwrap().camera().clone();
@@ -127,7 +129,7 @@ fn a_key_press_moves_the_camera() {
 
 #[test]
 fn a_broken_file_shows_a_diagnostic_and_keeps_the_image() {
-    let path = scene_file("broken", SCENE);
+    let (_dir, path) = scene_file("broken", SCENE);
     let mut h = harness(&path);
     settle(&mut h);
     let image = preview(&h);
@@ -156,7 +158,7 @@ fn a_broken_file_shows_a_diagnostic_and_keeps_the_image() {
 
 #[test]
 fn a_camera_moved_in_the_viewer_is_kept_across_reloads() {
-    let path = scene_file("keep-camera", SCENE);
+    let (_dir, path) = scene_file("keep-camera", SCENE);
     let mut h = harness(&path);
     h.run_steps(1);
     h.state_mut().controller_mut().unwrap().orbit(0.5, 0.1);
@@ -178,7 +180,7 @@ fn a_camera_moved_in_the_viewer_is_kept_across_reloads() {
 
 #[test]
 fn the_scale_control_changes_the_render_size() {
-    let path = scene_file("scale", SCENE);
+    let (_dir, path) = scene_file("scale", SCENE);
     let mut h = harness(&path);
     settle(&mut h);
     assert_eq!(preview(&h).0, [64, 48]);
@@ -198,7 +200,7 @@ fn the_scale_control_changes_the_render_size() {
 
 #[test]
 fn ctrl_s_saves_a_png() {
-    let path = scene_file("save", SCENE);
+    let (_dir, path) = scene_file("save", SCENE);
     let out = path.with_file_name("out.png");
     let _ = std::fs::remove_file(&out);
     let mut h = harness(&path);
@@ -247,7 +249,7 @@ fn view_without_a_display_says_so_and_exits_2() {
 #[test]
 fn dragging_the_image_orbits_around_the_look_at_point() {
     use eframe::egui::{Event, PointerButton, pos2};
-    let path = scene_file("drag", SCENE);
+    let (_dir, path) = scene_file("drag", SCENE);
     let mut h = harness(&path);
     h.run_steps(2);
     let before = h.state().controller().unwrap().camera().clone();

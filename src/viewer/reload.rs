@@ -257,17 +257,20 @@ camera { eye: (0, 0, -5), look_at: (0, 0, 0) }
 sphere { center: (0, 0, 0), radius: 1 }
 ";
 
-    fn temp_file(name: &str, text: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("rayq-reload-{}-{name}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("scene.scene");
+    /// A fresh folder holding `scene.scene`; it goes when the guard is dropped.
+    fn temp_file(name: &str, text: &str) -> (tempfile::TempDir, PathBuf) {
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("rayq-reload-{name}-"))
+            .tempdir()
+            .unwrap();
+        let path = dir.path().join("scene.scene");
         std::fs::write(&path, text).unwrap();
-        path
+        (dir, path)
     }
 
     #[test]
     fn a_broken_file_keeps_the_last_good_scene() {
-        let path = temp_file("broken", GOOD);
+        let (_dir, path) = temp_file("broken", GOOD);
         let mut file = SceneFile::new(&path, CompileOptions::default());
         assert_eq!(file.load(Style::Plain), Loaded::Scene);
         let good = file.scene().unwrap().clone();
@@ -306,7 +309,7 @@ sphere { center: (0, 0, 0), radius: 1 }
 
     #[test]
     fn the_watcher_reports_a_change() {
-        let path = temp_file("watch", GOOD);
+        let (_dir, path) = temp_file("watch", GOOD);
         let watcher = Watcher::new(&path, || {}).unwrap();
         std::thread::sleep(Duration::from_millis(100));
         std::fs::write(&path, GOOD.replace("radius: 1", "radius: 3")).unwrap();
