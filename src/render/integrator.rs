@@ -12,10 +12,9 @@
 //!
 //! Contributions go straight into the tile's fixed-point sums; nothing is passed back up.
 
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 use glam::Vec3;
-use rayon::prelude::*;
 
 use super::bvh::TraversalStack;
 use super::film::{Film, TileSums};
@@ -129,18 +128,22 @@ pub(crate) fn render(
         .build()
         .map_err(|e| RenderError::ThreadPool(e.to_string()))?;
     let samples = s.samples.max(1);
-    let stats = pool.install(|| {
-        tiles
-            .par_iter()
-            .map_init(
-                || Worker::new(&prepared, &shared, options.queue_capacity, samples),
-                |worker, tile| worker.render_tile(*tile),
-            )
-            .try_reduce(RayStats::default, |mut a, b| {
-                a += b;
-                Ok(a)
-            })
-    })?;
+    // One worker (one pair of queues) per thread, taking the next tile until none is left. A
+    // tile's pixels depend only on the tile, so which thread renders it does not matter; rayon's
+    // adaptive splitting made a worker, and allocated its queues, some ten times per thread.
+    let next_tile = AtomicUsize::new(0);
+    let per_thread = pool.broadcast(|_| {
+        let mut worker = Worker::new(&prepared, &shared, options.queue_capacity, samples);
+        let mut stats = RayStats::default();
+        while let Some(tile) = tiles.get(next_tile.fetch_add(1, Ordering::Relaxed)) {
+            stats += worker.render_tile(*tile)?;
+        }
+        Ok(stats)
+    });
+    let mut stats = RayStats::default();
+    for result in per_thread {
+        stats += result?;
+    }
     shared.report();
     Ok(stats)
 }
