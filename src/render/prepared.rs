@@ -92,6 +92,16 @@ impl Spheres {
         (DVec3::new(x.into(), y.into(), z.into()), r.into())
     }
 
+    /// The slots of the leaf `first..first + count` whose sphere the ray may meet, by the
+    /// four-lane f32 filter ([`sphere::candidates`]), in order.
+    #[inline(always)]
+    pub fn candidates(&self, ray: &GroupRay, first: usize, count: usize) -> Lanes {
+        Lanes {
+            first,
+            mask: sphere::candidates(ray, &self.groups[first / GROUP]) & ((1u32 << count) - 1),
+        }
+    }
+
     /// Radius of sphere `i`.
     #[inline(always)]
     pub fn radius(&self, i: usize) -> f32 {
@@ -362,11 +372,7 @@ impl PreparedScene {
         let group_ray = GroupRay::new(o, d);
         self.bvh
             .traverse(&ray, t_max as f32, stack, |first, count| {
-                let mut lanes =
-                    sphere::candidates(&group_ray, &s.groups[first / GROUP]) & lane_mask(count);
-                while lanes != 0 {
-                    let i = first + lanes.trailing_zeros() as usize;
-                    lanes &= lanes - 1;
+                for i in s.candidates(&group_ray, first, count) {
                     let (c, r) = s.center_radius(i);
                     if let Some(t) = sphere::nearest(o64, d64, c, r, t_max) {
                         t_max = t;
@@ -441,11 +447,7 @@ impl PreparedScene {
         // Any order serves: every crossing counts, and any blocker ends the walk.
         self.bvh
             .traverse_any_order(&ray, t_max, stack, |first, count| {
-                let mut lanes =
-                    sphere::candidates(&group_ray, &s.groups[first / GROUP]) & lane_mask(count);
-                while lanes != 0 {
-                    let i = first + lanes.trailing_zeros() as usize;
-                    lanes &= lanes - 1;
+                for i in s.candidates(&group_ray, first, count) {
                     let (c, r) = s.center_radius(i);
                     if sphere::crosses(o64, d64, c, r, limit)
                         && !cross(self.materials[s.material[i] as usize].transparency)
@@ -464,10 +466,24 @@ impl PreparedScene {
     }
 }
 
-/// The lanes of a group holding `count` primitives.
-#[inline(always)]
-fn lane_mask(count: usize) -> u32 {
-    (1u32 << count) - 1
+/// Slots of a group, from a lane mask: see [`Spheres::candidates`].
+pub struct Lanes {
+    first: usize,
+    mask: u32,
+}
+
+impl Iterator for Lanes {
+    type Item = usize;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<usize> {
+        if self.mask == 0 {
+            return None;
+        }
+        let lane = self.mask.trailing_zeros() as usize;
+        self.mask &= self.mask - 1;
+        Some(self.first + lane)
+    }
 }
 
 /// The smallest f32 not below `x` (infinity stays infinity).
