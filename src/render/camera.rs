@@ -23,10 +23,11 @@ pub fn sample_offset(index: u32) -> (f64, f64) {
 }
 
 /// The fractional part of a non-negative `x` below 2^63. A cast instead of `f64::fract`, which
-/// is a libm `trunc` call on baseline x86-64 (2% of a plain render).
+/// is a libm `trunc` call on baseline x86-64 (2% of a plain render); a signed one, which is one
+/// instruction where the unsigned one is a branchy sequence (40 instructions per eye ray).
 #[inline]
 fn frac(x: f64) -> f64 {
-    x - (x as u64) as f64
+    x - (x as i64) as f64
 }
 
 /// A right-handed pinhole camera with a vertical field of view.
