@@ -351,7 +351,7 @@ impl PreparedScene {
     /// [`PreparedScene::closest_hit`] with a caller-kept traversal stack.
     #[inline]
     pub fn closest_hit_with(&self, o: Vec3, d: Vec3, stack: &mut TraversalStack) -> Option<Hit> {
-        if !(o.is_finite() && d.is_finite()) {
+        if !finite_ray(o, d) {
             return None;
         }
         let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
@@ -420,7 +420,7 @@ impl PreparedScene {
         w_max: f32,
         stack: &mut TraversalStack,
     ) -> Shadow {
-        if !(o.is_finite() && d.is_finite()) {
+        if !finite_ray(o, d) {
             return Shadow::Clear(1.0);
         }
         let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
@@ -464,6 +464,15 @@ impl PreparedScene {
             Shadow::Clear(t)
         }
     }
+}
+
+/// Whether every component of the ray is finite: `x · 0` is 0 for a finite `x` and NaN for an
+/// infinite or NaN one, so the sum of the products is 0 exactly when all are finite (a quarter
+/// of the instructions of six `is_finite` tests).
+#[inline(always)]
+fn finite_ray(o: Vec3, d: Vec3) -> bool {
+    let zero = o * 0.0 + d * 0.0;
+    zero.x + zero.y + zero.z == 0.0
 }
 
 /// Slots of a group, from a lane mask: see [`Spheres::candidates`].
