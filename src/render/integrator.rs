@@ -385,9 +385,13 @@ impl<'a> Worker<'a> {
         let v = -ray.d;
         let mut immediate = m.emission + scene.ambient * m.ambient;
         let w_max = ray.w.max_element();
+        let specular = m.specular != Vec3::ZERO;
         for light in &scene.lights {
             let ls = light.sample(sp.p);
-            immediate += ls.factor * light.ambient * m.ambient;
+            // Lights have no ambient part unless the scene gives one (OpenGL's default).
+            if light.has_ambient {
+                immediate += ls.factor * light.ambient * m.ambient;
+            }
             let nl = n_f.dot(ls.l);
             // A light behind the surface, or outside its spot cone, adds nothing.
             if !(nl > 0.0 && ls.factor > 0.0) {
@@ -396,7 +400,7 @@ impl<'a> Worker<'a> {
             let mut lit = nl * light.diffuse * m.diffuse;
             // Blinn-Phong with a local viewer: H = normalize(L + V). Skipped when it is exactly
             // zero anyway (powf is 4% of model1, whose floor has no specular colour).
-            if m.specular != Vec3::ZERO && light.specular != Vec3::ZERO {
+            if specular && light.has_specular {
                 let h = (ls.l + v).normalize();
                 let nh = n_f.dot(h).max(0.0);
                 lit += nh.powf(m.shininess) * light.specular * m.specular;

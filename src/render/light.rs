@@ -30,6 +30,10 @@ pub struct PreparedLight {
     pub diffuse: Vec3,
     /// Specular intensity.
     pub specular: Vec3,
+    /// Whether `ambient` is not zero (adding its zero product would change nothing).
+    pub has_ambient: bool,
+    /// Whether `specular` is not zero.
+    pub has_specular: bool,
 }
 
 /// The light as seen from a surface point.

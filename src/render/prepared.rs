@@ -278,6 +278,8 @@ impl PreparedScene {
                     ambient: l.ambient.as_vec3(),
                     diffuse: l.diffuse.as_vec3(),
                     specular: l.specular.as_vec3(),
+                    has_ambient: l.ambient.as_vec3() != Vec3::ZERO,
+                    has_specular: l.specular.as_vec3() != Vec3::ZERO,
                 }
             })
             .collect();
