@@ -319,7 +319,7 @@ impl<'a> Worker<'a> {
             return;
         };
         let sp = scene.surface_point(ray.o, ray.d, hit);
-        let m = *scene.material(hit.object);
+        let m = scene.material(hit.object);
         let entering = ray.d.dot(sp.n) < 0.0;
         // The shading normal faces the incoming ray.
         let n_f = if entering { sp.n } else { -sp.n };
@@ -328,7 +328,7 @@ impl<'a> Worker<'a> {
         // that side).
         let outside = spawn_origin(scene.spawn, sp.p, sp.error, n_f, n_f);
         if scene.lighting {
-            self.shade(&ray, &sp, outside, n_f, &m);
+            self.shade(&ray, &sp, outside, n_f, m);
         } else {
             self.sums.add(ray.pixel, ray.w * m.diffuse);
         }
@@ -355,7 +355,7 @@ impl<'a> Worker<'a> {
         if scene.refractions && m.transparency > 0.0 {
             let w = ray.w * m.transparency;
             if self.passes(w) {
-                let (d, media) = self.refraction(&ray, hit.object, entering, n_f, &m);
+                let (d, media) = self.refraction(&ray, hit.object, entering, n_f, m);
                 self.push_child(ObjectRay {
                     o: spawn_origin(scene.spawn, sp.p, sp.error, n_f, d),
                     d,
