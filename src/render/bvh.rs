@@ -127,6 +127,10 @@ pub const HOLE: u32 = u32::MAX;
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
     nodes: Vec<WideNode>,
+    /// When all primitives fit one leaf (up to [`GROUP`]), their count: the traversal then
+    /// hands out that leaf without a box test, which would cost as much as the leaf's own
+    /// four-lane test and cull no more.
+    single_leaf: u32,
     /// `order[i]` is the original index of the i-th primitive in leaf order, or [`HOLE`] where
     /// a leaf's group is padded.
     pub order: Vec<u32>,
@@ -228,7 +232,16 @@ impl Bvh {
             nodes.reserve(binary.0.len() / 2 + 1);
             binary.collapse(0, &mut nodes);
         }
-        Bvh { nodes, order }
+        let single_leaf = if boxes.len() <= MAX_LEAF {
+            boxes.len() as u32
+        } else {
+            0
+        };
+        Bvh {
+            nodes,
+            order,
+            single_leaf,
+        }
     }
 
     /// Visits, near to far, the leaves whose boxes the ray meets within the current limit.
@@ -265,6 +278,10 @@ impl Bvh {
         stack: &mut TraversalStack,
         mut leaf: impl FnMut(usize, usize) -> Visit,
     ) {
+        if self.single_leaf > 0 {
+            let _ = leaf(0, self.single_leaf as usize);
+            return;
+        }
         if self.nodes.is_empty() {
             return;
         }
