@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Times rayq against POV-Ray 3.7 on the same scenes, side by side in one run (ratios are what
-# count; absolute times move with the machine). Needs `apt-get install povray hyperfine`.
+# count; absolute times move with the machine). Needs `apt-get install povray hyperfine jq`.
 #
 #   scripts/bench-vs-povray.sh [runs]
 #
@@ -17,10 +17,11 @@ cp "$peers"/model1.pov "$peers"/model2.pov "$out"/
 
 for m in model1 model2; do
   echo "== $m: end to end (hyperfine, $runs runs each, alternating warm-up)"
-  hyperfine --warmup 1 --runs "$runs" --style basic \
+  hyperfine --warmup 1 --runs "$runs" --style basic --export-json "$out/$m.json" \
     -n rayq "target/release/rayq render scenes/$m.scene -o $out/$m-rayq.png --threads 2 --quiet" \
     -n povray "cd $out && povray -D -V +I$m.pov +O$m-pov.png +W1920 +H1080 -A +WT2 2>/dev/null" \
     | grep -E "Time|±|faster|rayq|povray"
+  jq -r '.results | "medians: rayq \(.[0].median * 1000 | floor) ms, POV-Ray \(.[1].median * 1000 | floor) ms; ratio \(.[1].median / .[0].median * 100 | floor / 100)x"' "$out/$m.json"
   echo "== $m: render phase (median of $runs)"
   rq=$(for _ in $(seq "$runs"); do
          target/release/rayq render "scenes/$m.scene" -o "$out/$m-rayq.png" --threads 2 --quiet --stats 2>&1 \
