@@ -476,15 +476,18 @@ impl<'a> Worker<'a> {
 
     /// Traces every waiting light ray (light rays spawn nothing).
     fn drain_lights(&mut self) {
-        while let Some(ray) = self.lights.pop() {
-            self.count_ray();
-            let shadow =
-                self.scene
-                    .transmittance_with(ray.o, ray.d, ray.t_max, ray.w_max, &mut self.stack);
-            match shadow {
-                Shadow::Clear(t) => self.sums.add(ray.pixel, t * ray.contribution),
-                Shadow::Blocked => self.stats.blocked += 1,
+        let scene = self.scene;
+        let (stack, sums, stats) = (&mut self.stack, &mut self.sums, &mut self.stats);
+        let mut traced = 0u64;
+        // In place: moving each 52-byte ray out of the queue was a fifth of this loop's cost.
+        self.lights.drain_each(|ray| {
+            traced += 1;
+            match scene.transmittance_with(ray.o, ray.d, ray.t_max, ray.w_max, stack) {
+                Shadow::Clear(t) => sums.add(ray.pixel, t * ray.contribution),
+                Shadow::Blocked => stats.blocked += 1,
             }
-        }
+        });
+        self.unreported += traced;
+        self.since_progress += traced;
     }
 }
