@@ -153,17 +153,11 @@ impl BoxRay {
     /// finite positive entry distance instead of +∞, so at worst a box is visited needlessly.
     #[inline]
     pub fn new(o: Vec3, d: Vec3) -> Self {
-        let inv = |x: f32| {
-            let r = 1.0 / x;
-            if r.is_finite() {
-                r
-            } else {
-                f32::MAX.copysign(x)
-            }
-        };
+        // SSE min and max map ±∞ (from ±0) to ±f32::MAX and leave every finite inverse alone.
+        let inv = Vec3A::ONE / Vec3A::from(d);
         BoxRay {
             o: o.into(),
-            inv_d: Vec3A::new(inv(d.x), inv(d.y), inv(d.z)),
+            inv_d: inv.min(Vec3A::splat(f32::MAX)).max(Vec3A::splat(-f32::MAX)),
         }
     }
 
