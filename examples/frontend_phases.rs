@@ -1,27 +1,60 @@
 //! Times the front-end phases separately on a generated scene (a profiling aid).
-//! `cargo run --release --example frontend_phases -- FILE`
+//! `cargo run --release --example frontend_phases -- FILE [lex|parse|compile] [RUNS]`
+//!
+//! With a phase, runs only that phase (for `valgrind --tool=callgrind`); `lex` uses the lexer
+//! as the parser's fast path does (vector literals fused). `RAYON_NUM_THREADS=1` keeps the
+//! parse on one thread.
 
 use std::time::Instant;
 
+fn lex(text: &str) -> usize {
+    let mut lexer = rayq::syntax::lexer::Lexer::fused(text);
+    let mut n = 0usize;
+    while lexer.next_token(&mut |_| {}).is_some() {
+        n += 1;
+    }
+    n
+}
+
+fn parse(text: &str) -> usize {
+    let mut diags = rayq::diag::Diagnostics::default();
+    let mut items = 0usize;
+    rayq::syntax::parse_items(text, &mut diags, |chunk| items += chunk.len());
+    items
+}
+
 fn main() {
-    let path = std::env::args().nth(1).expect("FILE");
+    let mut args = std::env::args().skip(1);
+    let path = args.next().expect("FILE");
+    let phase = args.next();
+    let runs: usize = args.next().and_then(|r| r.parse().ok()).unwrap_or(3);
     let text = std::fs::read_to_string(path).unwrap();
+    let source = rayq::source::Source::new("f", text.clone());
     let mb = text.len() as f64 / 1e6;
-    for _ in 0..3 {
-        let t = Instant::now();
-        let mut lexer = rayq::syntax::lexer::Lexer::new(&text);
-        let mut n = 0usize;
-        while lexer.next_token(&mut |_| {}).is_some() {
-            n += 1;
+    if let Some(phase) = phase {
+        for _ in 0..runs {
+            let t = Instant::now();
+            let what = match phase.as_str() {
+                "lex" => lex(&text),
+                "parse" => parse(&text),
+                _ => {
+                    let c = rayq::compile(&source, &rayq::CompileOptions::default());
+                    usize::from(c.scene.is_some())
+                }
+            };
+            let s = t.elapsed().as_secs_f64();
+            println!("{phase}: {:.1} ms ({:.0} MB/s) -> {what}", s * 1e3, mb / s);
         }
+        return;
+    }
+    for _ in 0..runs {
+        let t = Instant::now();
+        let n = lex(&text);
         let lex = t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let mut diags = rayq::diag::Diagnostics::default();
-        let mut items = 0usize;
-        rayq::syntax::parse_items(&text, &mut diags, |chunk| items += chunk.len());
+        let items = parse(&text);
         let parse = t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let source = rayq::source::Source::new("f", text.clone());
         let c = rayq::compile(&source, &rayq::CompileOptions::default());
         let all = t.elapsed().as_secs_f64();
         println!(

@@ -59,6 +59,11 @@ pub enum Token<'s> {
     /// `auto`
     #[token("auto")]
     Auto,
+    /// `name:` (a property name and its colon) as one token, for the parser's fast path, which
+    /// only keeps it whole where the name is not a keyword other than `material`; everywhere
+    /// else [`Lexer`] hands out the name and the colon, as if it had not been fused.
+    #[regex(r"[A-Za-z_][A-Za-z0-9_]*[ \t]*:", |lex| lex.slice())]
+    Key(&'s str),
     /// A name: variable, material, property, light kind or function.
     #[regex(r"[A-Za-z_][A-Za-z0-9_]*")]
     Ident(&'s str),
@@ -66,6 +71,12 @@ pub enum Token<'s> {
     #[regex(r"[0-9]+(\.[0-9]+)?([eE][+-]?[0-9]+)?", |lex| parse_number(lex.slice()), priority = 10)]
     #[regex(r"\.[0-9]+([eE][+-]?[0-9]+)?", |lex| parse_number(lex.slice()), priority = 10)]
     Number(f64),
+    /// `(x, y, z)`: a parenthesised list of exactly three plain (no exponent), optionally signed
+    /// number literals, as one token (the common case in scene files: a third of the tokens of a
+    /// sphere). Only the parser's fast path keeps it whole; everywhere else [`Lexer`] hands out
+    /// the seven or so tokens it is made of, exactly as if it had not been fused.
+    #[regex(r"\([ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*\)", |lex| lex.slice(), priority = 20)]
+    Vector(&'s str),
     /// `#rrggbb`, as 0..=255 components.
     #[regex(r"#[0-9a-fA-F]{6}", |lex| parse_hex(lex.slice()), priority = 10)]
     Hex([u8; 3]),
@@ -132,6 +143,8 @@ impl Token<'_> {
             Token::Hex(_) => "a colour".to_string(),
             Token::Invalid | Token::BadNumber | Token::BadHex => "an invalid value".to_string(),
             Token::Comment(_) => "a comment".to_string(),
+            Token::Vector(_) => "`(`".to_string(),
+            Token::Key(name) => format!("the name `{name}`"),
             other => format!("`{}`", other.text()),
         }
     }
@@ -201,6 +214,11 @@ pub struct Lexer<'s> {
     held: Option<Spanned<'s>>,
     /// A `<` or `[` was read as `(`: its closing partner is read as `)` without a second report.
     bracket_open: bool,
+    /// Whether [`Token::Vector`] is handed out whole (the parser's fast path) or as its parts.
+    fuse: bool,
+    /// The rest of a [`Token::Vector`] taken apart, each with the problem to report when it is
+    /// handed out (so diagnostics come in the same order as if it had never been fused).
+    parts: std::collections::VecDeque<(Spanned<'s>, Option<LexError>)>,
 }
 
 /// The diagnostics a lexer found, handed out as they occur.
@@ -214,6 +232,17 @@ impl<'s> Lexer<'s> {
             stray: None,
             held: None,
             bracket_open: false,
+            fuse: false,
+            parts: std::collections::VecDeque::new(),
+        }
+    }
+
+    /// Starts lexing `source`, handing out plain vector literals as one [`Token::Vector`]
+    /// (those whose numbers cannot overflow; the others are taken apart as usual).
+    pub fn fused(source: &'s str) -> Self {
+        Lexer {
+            fuse: true,
+            ..Lexer::new(source)
         }
     }
 
@@ -222,11 +251,17 @@ impl<'s> Lexer<'s> {
         if let Some(held) = self.held.take() {
             return Some(held);
         }
+        if let Some((part, problem)) = self.parts.pop_front() {
+            if let Some(problem) = problem {
+                report(problem);
+            }
+            return Some(part);
+        }
         loop {
             let Some(result) = self.inner.next() else {
                 return self.flush_stray(report);
             };
-            let range = self.inner.span();
+            let mut range = self.inner.span();
             let Ok(token) = result else {
                 // Extend the run of stray characters.
                 match &mut self.stray {
@@ -244,16 +279,30 @@ impl<'s> Lexer<'s> {
                     Token::Invalid
                 }
                 Token::Number(value) => {
-                    // Overflowing literals parse to infinity; no scene needs them.
-                    if !value.is_finite() {
-                        report(
-                            Diag::error(Code::BadNumber, "number is too large")
-                                .with_label(span_of(&range), "this does not fit in a 64-bit float"),
-                        );
-                        Token::Invalid
-                    } else {
-                        Token::Number(value)
+                    let (token, problem) = number_token(value, &range);
+                    if let Some(problem) = problem {
+                        report(problem);
                     }
+                    token
+                }
+                Token::Key(text) => {
+                    let name = text[..text.len() - 1].trim_end_matches([' ', '\t']);
+                    let word = word(name);
+                    if self.fuse && matches!(word, Token::Ident(_) | Token::Material) {
+                        Token::Key(name)
+                    } else {
+                        let colon = range.end - 1;
+                        self.parts
+                            .push_back(((colon, Token::Colon, colon + 1), None));
+                        range = range.start..range.start + name.len();
+                        word
+                    }
+                }
+                Token::Vector(text) if !self.fuse || !fusable(text) => {
+                    split_vector(text, range.start, &mut self.parts);
+                    let ((start, first, end), _) = self.parts.pop_front()?;
+                    range = start..end;
+                    first
                 }
                 Token::BadHex => {
                     let text = self.inner.slice();
@@ -346,6 +395,108 @@ impl<'s> Lexer<'s> {
         }
         paren.map(|t| (run.start, t, run.end))
     }
+}
+
+/// The keyword or name token for a word.
+fn word(name: &str) -> Token<'_> {
+    match name {
+        "render" => Token::Render,
+        "camera" => Token::Camera,
+        "material" => Token::Material,
+        "light" => Token::Light,
+        "plane" => Token::Plane,
+        "sphere" => Token::Sphere,
+        "let" => Token::Let,
+        "for" => Token::For,
+        "in" => Token::In,
+        "true" => Token::True,
+        "false" => Token::False,
+        "auto" => Token::Auto,
+        _ => Token::Ident(name),
+    }
+}
+
+/// A number literal's token: overflowing literals parse to infinity, which no scene needs.
+fn number_token<'s>(value: f64, range: &std::ops::Range<usize>) -> (Token<'s>, Option<LexError>) {
+    if value.is_finite() {
+        (Token::Number(value), None)
+    } else {
+        let problem = Diag::error(Code::BadNumber, "number is too large")
+            .with_label(span_of(range), "this does not fit in a 64-bit float");
+        (Token::Invalid, Some(problem))
+    }
+}
+
+/// Whether a [`Token::Vector`] may be handed out whole: its numbers certainly fit in an `f64`
+/// (they have no exponent, and not hundreds of digits), so lexing it apart would report nothing.
+fn fusable(text: &str) -> bool {
+    text.len() <= 256
+}
+
+/// The parts of a [`Token::Vector`] beginning at `start`: the tokens (and problems) the lexer
+/// gives for that text when vectors are not fused. Its regex admits only `(`, `,`, `)`, `-`,
+/// whitespace and number literals, so the parts can be told apart by their first byte.
+fn split_vector<'s>(
+    text: &'s str,
+    start: usize,
+    parts: &mut std::collections::VecDeque<(Spanned<'s>, Option<LexError>)>,
+) {
+    let bytes = text.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() {
+        let single = match bytes[i] {
+            b'(' => Some(Token::LParen),
+            b')' => Some(Token::RParen),
+            b',' => Some(Token::Comma),
+            b'-' => Some(Token::Minus),
+            b' ' | b'\t' | b'\r' | b'\n' | b'\x0c' => {
+                i += 1;
+                continue;
+            }
+            _ => None,
+        };
+        if let Some(token) = single {
+            parts.push_back(((start + i, token, start + i + 1), None));
+            i += 1;
+            continue;
+        }
+        // A number runs to the next whitespace, `,` or `)`.
+        let end = bytes[i..]
+            .iter()
+            .position(|b| matches!(b, b' ' | b'\t' | b'\r' | b'\n' | b'\x0c' | b',' | b')'))
+            .map_or(bytes.len(), |n| i + n);
+        let range = start + i..start + end;
+        let (token, problem) = number_token(parse_number(&text[i..end]), &range);
+        parts.push_back(((range.start, token, range.end), problem));
+        i = end;
+    }
+}
+
+/// The numbers of a fused [`Token::Vector`] (which [`fusable`] admitted) with their spans, and
+/// the span of the `-` before each if it has one. `start` is where the token begins.
+pub fn vector_numbers(text: &str, start: usize) -> [(f64, Span, Option<Span>); 3] {
+    let bytes = text.as_bytes();
+    let mut out = [(0.0, Span::default(), None); 3];
+    let mut i = 1;
+    for slot in &mut out {
+        while i < bytes.len() && !matches!(bytes[i], b'-' | b'.' | b'0'..=b'9') {
+            i += 1;
+        }
+        let minus = (bytes.get(i) == Some(&b'-')).then(|| {
+            i += 1;
+            Span::new(start + i - 1, start + i)
+        });
+        let begin = i;
+        while i < bytes.len() && matches!(bytes[i], b'.' | b'0'..=b'9') {
+            i += 1;
+        }
+        *slot = (
+            parse_number(&text[begin..i]),
+            Span::new(start + begin, start + i),
+            minus,
+        );
+    }
+    out
 }
 
 fn line_comment<'s>(lex: &mut logos::Lexer<'s, Token<'s>>) -> bool {
@@ -473,6 +624,64 @@ mod tests {
                 Token::RParen,
                 Token::RBrace,
                 Token::Ident("spheres"),
+            ]
+        );
+    }
+
+    #[test]
+    fn fused_tokens_fall_back_to_their_parts() {
+        let (tokens, diags) = lex("(1, 2) (1, 2, 3, 4) f(1, 2, 3) center: x :");
+        assert!(diags.is_empty());
+        let n = Token::Number;
+        assert_eq!(
+            tokens,
+            vec![
+                Token::LParen,
+                n(1.0),
+                Token::Comma,
+                n(2.0),
+                Token::RParen,
+                Token::LParen,
+                n(1.0),
+                Token::Comma,
+                n(2.0),
+                Token::Comma,
+                n(3.0),
+                Token::Comma,
+                n(4.0),
+                Token::RParen,
+                Token::Ident("f"),
+                Token::LParen,
+                n(1.0),
+                Token::Comma,
+                n(2.0),
+                Token::Comma,
+                n(3.0),
+                Token::RParen,
+                Token::Ident("center"),
+                Token::Colon,
+                Token::Ident("x"),
+                Token::Colon,
+            ]
+        );
+        let mut lexer = Lexer::fused("(1, -2, .5) center : sphere: material: (1, 2)");
+        let mut tokens = Vec::new();
+        while let Some((_, token, _)) = lexer.next_token(&mut |_| {}) {
+            tokens.push(token);
+        }
+        assert_eq!(
+            tokens,
+            vec![
+                Token::Vector("(1, -2, .5)"),
+                Token::Key("center"),
+                Token::Sphere,
+                Token::Colon,
+                Token::Key("material"),
+                Token::LParen,
+                n(1.0),
+                Token::Comma,
+                n(2.0),
+                Token::RParen,
             ]
         );
     }

@@ -10,13 +10,15 @@ use std::cell::RefCell;
 use std::collections::VecDeque;
 use std::convert::Infallible;
 use std::rc::Rc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
 
 use lalrpop_util::{ErrorRecovery, ParseError};
 
 use crate::diag::{Code, Diag, Diagnostics, did_you_mean};
 use crate::syntax::Span;
 use crate::syntax::ast::*;
-use crate::syntax::lexer::{ITEM_KEYWORDS, Lexer, Spanned, Token};
+use crate::syntax::lexer::{ITEM_KEYWORDS, Lexer, Spanned, Token, vector_numbers};
 
 lalrpop_util::lalrpop_mod!(
     #[allow(clippy::all, clippy::pedantic, unused, missing_docs)]
@@ -34,24 +36,219 @@ pub fn parse(source: &str) -> (Vec<Item<'_>>, Vec<Diag>) {
 
 /// Parses `source` one top-level item at a time, handing each to `each` as soon as it is built.
 /// Lexical and syntax errors go to `diags` in source order.
+///
+/// Two fast paths come first, each trusted only where it met no problem at all: vector
+/// literals lexed as one token ([`Token::Vector`]), and, for large sources, segments of the
+/// file parsed in parallel. At the first sign of trouble (any diagnostic, or a segment that does
+/// not end where an item ends) the source is parsed again from the start exactly as it always
+/// was, skipping the items already handed out, so diagnostics and their wording never depend
+/// on the fast paths: an error-free prefix parses to the same items either way.
 pub fn parse_items<'s>(
     source: &'s str,
     diags: &mut Diagnostics,
     mut each: impl FnMut(Vec<Item<'s>>),
 ) {
+    let delivered = match segment_cuts(source) {
+        Some(cuts) => parse_parallel(source, &cuts, &mut each),
+        None => {
+            let mut delivered = 0;
+            let clean = parse_clean(source, 0, &AtomicBool::new(false), |items| {
+                delivered += items.len();
+                each(items);
+            });
+            (!clean).then_some(delivered)
+        }
+    };
+    if let Some(skip) = delivered {
+        parse_exact(source, diags, skip, each);
+    }
+}
+
+/// The plain path: every diagnostic, in source order. The first `skip` items (already handed
+/// out by a fast path) are parsed again but not handed out.
+fn parse_exact<'s>(
+    source: &'s str,
+    diags: &mut Diagnostics,
+    mut skip: usize,
+    mut each: impl FnMut(Vec<Item<'s>>),
+) {
+    let trailing = run(source, 0, false, |mut items, found, _| {
+        for diag in found {
+            diags.syntax(diag);
+        }
+        let skipped = skip.min(items.len());
+        skip -= skipped;
+        items.drain(..skipped);
+        if !items.is_empty() {
+            each(items);
+        }
+        true
+    });
+    // Problems found after the last item (a stray character, an unclosed comment).
+    for diag in trailing {
+        diags.syntax(diag);
+    }
+}
+
+/// Parses `text`, which begins at byte `base` of the source, with fused vectors, handing out
+/// items chunk by chunk while no problem of any kind is met. True if the whole text parsed
+/// without one (and so ended where an item ends); false once something was wrong or `cancel`
+/// was set, the items handed out until then being exactly those the plain path gives.
+fn parse_clean<'s>(
+    text: &'s str,
+    base: usize,
+    cancel: &AtomicBool,
+    mut deliver: impl FnMut(Vec<Item<'s>>),
+) -> bool {
+    let mut clean = true;
+    let trailing = run(text, base, true, |items, found, errors| {
+        if errors || !found.is_empty() || cancel.load(Ordering::Relaxed) {
+            clean = false;
+            return false;
+        }
+        if !items.is_empty() {
+            deliver(items);
+        }
+        true
+    });
+    clean && trailing.is_empty()
+}
+
+/// Sources at least this large are parsed in segments on several threads.
+const PARALLEL_MIN: usize = 512 * 1024;
+/// Roughly how much of the source one segment is.
+const SEGMENT_BYTES: usize = 128 * 1024;
+
+/// Where to cut a large source into segments (the first is 0, the last the length), or `None`
+/// to parse it on this thread: small, one thread, or already on a worker of the pool (waiting
+/// there for other workers could leave the pool without a thread to run them).
+fn segment_cuts(source: &str) -> Option<Vec<usize>> {
+    if source.len() < PARALLEL_MIN
+        || rayon::current_thread_index().is_some()
+        || rayon::current_num_threads() < 2
+    {
+        return None;
+    }
+    let mut cuts = vec![0];
+    let mut from = SEGMENT_BYTES;
+    while from < source.len() {
+        let Some(cut) = item_start_after(source, from) else {
+            break;
+        };
+        cuts.push(cut);
+        from = cut + SEGMENT_BYTES;
+    }
+    cuts.push(source.len());
+    (cuts.len() > 2).then_some(cuts)
+}
+
+/// The first place after `from` that very likely begins a top-level item: the start of a line
+/// that begins with an item keyword. Only likely: it may be inside a comment or a block, which
+/// the segments on either side then show (they do not parse cleanly).
+fn item_start_after(source: &str, from: usize) -> Option<usize> {
+    let bytes = source.as_bytes();
+    let mut at = from;
+    loop {
+        let line = at + source.get(at..)?.find('\n')? + 1;
+        let rest = &bytes[line..];
+        let keyword = ITEM_KEYWORDS.iter().any(|k| {
+            rest.starts_with(k.as_bytes())
+                && rest
+                    .get(k.len())
+                    .is_some_and(|&c| !(c.is_ascii_alphanumeric() || c == b'_'))
+        });
+        if keyword {
+            return Some(line);
+        }
+        at = line;
+    }
+}
+
+/// A segment's result: its clean chunks of items, and whether all of it was clean.
+type Segment<'s> = (Vec<Vec<Item<'s>>>, bool);
+
+/// Parses the segments between `cuts` on the thread pool, a few ahead at a time, and hands
+/// their items to `each` in order on this thread. `None` if every segment was clean; otherwise
+/// the number of items handed out, all from before the first problem.
+fn parse_parallel<'s>(
+    source: &'s str,
+    cuts: &[usize],
+    each: &mut impl FnMut(Vec<Item<'s>>),
+) -> Option<usize> {
+    let count = cuts.len() - 1;
+    // Enough to keep every worker busy while this thread checks; few enough that the trees
+    // waiting to be handed out stay a few megabytes.
+    let window = 2 * rayon::current_num_threads();
+    let cancel = AtomicBool::new(false);
+    let mut delivered = 0;
+    let mut clean = true;
+    rayon::in_place_scope(|scope| {
+        let (sender, receiver) = mpsc::channel::<(usize, Segment<'s>)>();
+        let mut ready: Vec<Option<Segment<'s>>> = (0..count).map(|_| None).collect();
+        let mut spawned = 0;
+        for next in 0..count {
+            while spawned < count && spawned < next + window {
+                let (index, sender, cancel) = (spawned, sender.clone(), &cancel);
+                let (start, end) = (cuts[index], cuts[index + 1]);
+                scope.spawn(move |_| {
+                    let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        let mut chunks = Vec::new();
+                        let clean = parse_clean(&source[start..end], start, cancel, |items| {
+                            chunks.push(items)
+                        });
+                        (chunks, clean)
+                    }));
+                    // A panic is left for the plain path to meet again, on the caller's thread.
+                    let _ = sender.send((index, parsed.unwrap_or_else(|_| (Vec::new(), false))));
+                });
+                spawned += 1;
+            }
+            while ready[next].is_none() {
+                match receiver.recv() {
+                    Ok((index, segment)) => ready[index] = Some(segment),
+                    Err(_) => break,
+                }
+            }
+            let (chunks, segment_clean) = ready[next].take().unwrap_or_default();
+            for items in chunks {
+                delivered += items.len();
+                each(items);
+            }
+            if !segment_clean {
+                clean = false;
+                cancel.store(true, Ordering::Relaxed);
+                break;
+            }
+        }
+    });
+    (!clean).then_some(delivered)
+}
+
+/// Runs the splitter and the generated parser over `text` (byte `base` onwards of the source),
+/// handing `on_chunk` each chunk's items, its diagnostics in source order and whether the
+/// parser met an error; stops when it returns false. Returns the problems found after the
+/// last item.
+fn run<'s>(
+    text: &'s str,
+    base: usize,
+    fuse: bool,
+    mut on_chunk: impl FnMut(Vec<Item<'s>>, Vec<Diag>, bool) -> bool,
+) -> Vec<Diag> {
     let recent = Rc::new(RefCell::new(Recent::default()));
-    let mut splitter = Splitter::new(source, recent.clone());
+    let mut splitter = Splitter::new(text, base, fuse, recent.clone());
     let parser = grammar::ChunkParser::new();
     let mut ctx = Ctx {
-        source_len: source.len(),
+        source_len: base + text.len(),
         diags: Vec::new(),
         recent,
         deep_reported: false,
         error_block: None,
+        errors: false,
     };
     while splitter.start_chunk() {
         ctx.deep_reported = false;
         ctx.error_block = None;
+        ctx.errors = false;
         let result = parser.parse(&mut ctx, ChunkTokens(&mut splitter));
         let items = match result {
             Ok(items) => items,
@@ -68,17 +265,11 @@ pub fn parse_items<'s>(
         }
         found.append(&mut ctx.diags);
         found.sort_by_key(|d| d.primary_span().map(|s| s.start));
-        for diag in found {
-            diags.syntax(diag);
-        }
-        if !items.is_empty() {
-            each(items);
+        if !on_chunk(items, found, ctx.errors) {
+            return Vec::new();
         }
     }
-    // Problems found after the last item (a stray character, an unclosed comment).
-    for diag in std::mem::take(&mut splitter.diags) {
-        diags.syntax(diag);
-    }
+    std::mem::take(&mut splitter.diags)
 }
 
 /// The last few tokens handed to the parser, so that an error can say what came before it
@@ -120,11 +311,6 @@ impl<'s> Recent<'s> {
         (1..=RECENT).filter_map(move |i| self.ring[(self.head + RECENT - i) % RECENT].as_ref())
     }
 
-    /// The last token handed out.
-    fn last(&self) -> Option<Spanned<'s>> {
-        self.newest_first().next().map(|(t, _)| *t)
-    }
-
     /// The block a token (by its start) was read in.
     fn block_of(&self, start: usize) -> u32 {
         self.newest_first()
@@ -153,6 +339,8 @@ enum Braces {
 struct Splitter<'s> {
     lexer: Lexer<'s>,
     source: &'s str,
+    /// Where `source` begins in the whole source: added to every span.
+    base: usize,
     /// Real tokens read ahead (at most two: `material` needs to see whether `:` follows).
     ahead: VecDeque<Spanned<'s>>,
     /// Tokens made up by the splitter (closing braces, a `;`) to hand out first.
@@ -176,15 +364,24 @@ struct Splitter<'s> {
     /// Whether nesting past the splitter's limits was reported in this item.
     deep_reported: bool,
     recent: Rc<RefCell<Recent<'s>>>,
+    /// The last token handed out.
+    last: Option<Spanned<'s>>,
+    /// The fast path (fused vectors), whose problems are never worded: `recent` is not kept.
+    fast: bool,
     /// Lexical and structural diagnostics of the current item.
     diags: Vec<Diag>,
 }
 
 impl<'s> Splitter<'s> {
-    fn new(source: &'s str, recent: Rc<RefCell<Recent<'s>>>) -> Self {
+    fn new(source: &'s str, base: usize, fuse: bool, recent: Rc<RefCell<Recent<'s>>>) -> Self {
         Splitter {
-            lexer: Lexer::new(source),
+            lexer: if fuse {
+                Lexer::fused(source)
+            } else {
+                Lexer::new(source)
+            },
             source,
+            base,
             ahead: VecDeque::new(),
             injected: VecDeque::new(),
             open: Vec::new(),
@@ -197,6 +394,8 @@ impl<'s> Splitter<'s> {
             minus_run: 0,
             deep_reported: false,
             recent,
+            last: None,
+            fast: fuse,
             diags: Vec::new(),
         }
     }
@@ -223,16 +422,28 @@ impl<'s> Splitter<'s> {
     fn peek(&mut self, n: usize) -> Option<Spanned<'s>> {
         while self.ahead.len() <= n {
             let diags = &mut self.diags;
-            let token = self.lexer.next_token(&mut |d| diags.push(d))?;
-            self.ahead.push_back(token);
+            let (start, token, end) = self.lexer.next_token(&mut |d| diags.push(d))?;
+            self.ahead
+                .push_back((start + self.base, token, end + self.base));
         }
         self.ahead.get(n).copied()
     }
 
     /// The next token of the current item, or `None` where the item ends.
     fn next_token(&mut self) -> Option<Spanned<'s>> {
+        if self.fast {
+            // Nothing here will be worded for people: `recent` is not needed.
+            let token = self.next_token_inner();
+            if token.is_some() {
+                self.last = token;
+            }
+            return token;
+        }
         let block = self.innermost();
         let token = self.next_token_inner();
+        if token.is_some() {
+            self.last = token;
+        }
         let mut recent = self.recent.borrow_mut();
         if let Some(token) = token {
             recent.push(token, block);
@@ -392,7 +603,7 @@ impl<'s> Splitter<'s> {
     /// never closed). `material` followed by `:` is the property, not the item.
     fn begins_item_here(&mut self, kind: Token<'s>) -> bool {
         // `material: sphere` is a (wrong) value, not a block that lost its `}`.
-        if matches!(self.recent.borrow().last(), Some((_, Token::Colon, _))) {
+        if matches!(self.last, Some((_, Token::Colon | Token::Key(_), _))) {
             return false;
         }
         match kind {
@@ -455,7 +666,7 @@ impl<'s> Splitter<'s> {
 
     /// The input ended: close whatever is open.
     fn end_of_input(&mut self) -> Option<Spanned<'s>> {
-        let at = self.source.len();
+        let at = self.base + self.source.len();
         if self.first == Some(Token::Let) && !self.ended && !self.over {
             self.ended = true;
             self.over = true;
@@ -496,7 +707,7 @@ impl<'s> Splitter<'s> {
     }
 
     fn last_end(&self) -> usize {
-        self.recent.borrow().last().map_or(0, |t| t.2)
+        self.last.map_or(0, |t| t.2)
     }
 }
 
@@ -521,6 +732,8 @@ pub struct Ctx<'s> {
     /// The block of the last syntax error reported: later errors in the same block are
     /// usually the parser's recovery stumbling over the rest of the same mistake.
     error_block: Option<u32>,
+    /// Whether the parser met an error in this chunk (reported or not).
+    errors: bool,
 }
 
 type Recovery<'s> = ErrorRecovery<usize, Token<'s>, Infallible>;
@@ -631,6 +844,20 @@ impl<'s> Ctx<'s> {
         self.node(ExprKind::Call(f, args), span, depth)
     }
 
+    /// The three elements of a fused `(x, y, z)` beginning at `start`: the nodes the grammar
+    /// builds for the same text lexed token by token.
+    pub fn vector_parts(&mut self, text: &'s str, start: usize) -> Vec<Expr<'s>> {
+        let mut parts = Vec::with_capacity(3);
+        for (value, span, minus) in vector_numbers(text, start) {
+            let number = Expr::leaf(ExprKind::Number(value), span);
+            parts.push(match minus {
+                Some(minus) => self.neg(number, minus.to(span)),
+                None => number,
+            });
+        }
+        parts
+    }
+
     /// `(a)` is `a`; `(x, y, z)` is a vector; other lengths are left for `check` to report.
     pub fn tuple(&mut self, mut items: Vec<Expr<'s>>, span: Span) -> Expr<'s> {
         if items.len() == 1 {
@@ -696,6 +923,7 @@ impl<'s> Ctx<'s> {
 
     /// Words a parse error for people.
     fn report(&mut self, error: ParseError<usize, Token<'s>, Infallible>) {
+        self.errors = true;
         let at = match &error {
             ParseError::UnrecognizedToken { token, .. } | ParseError::ExtraToken { token } => {
                 Some(token.0)
@@ -759,6 +987,14 @@ impl<'s> Ctx<'s> {
 
     /// "expected X after Y, found Z", from the expected-token list and the tokens before.
     fn unexpected(&self, at: usize, expected: &[String], found: Found<'s>, span: Span) -> Diag {
+        // The fused tokens are accepted exactly where `(` and a property name are; the plain
+        // path, the only one whose errors are worded, never hands them out.
+        let expected: Vec<String> = expected
+            .iter()
+            .filter(|e| !matches!(e.trim_matches('"'), "Vector" | "Key"))
+            .cloned()
+            .collect();
+        let expected = &expected[..];
         let recent = self.recent.borrow();
         let mut before = recent.before(at);
         let prev = before.next().copied();
@@ -934,7 +1170,143 @@ fn block<'s>(kind: BlockKind, keyword: Span, props: Vec<Option<Property<'s>>>) -
     Block {
         kind,
         keyword,
-        properties: props.into_iter().flatten().collect(),
+        // In place: `Option<Property>` is the size of `Property`.
+        properties: props.into_iter().filter_map(|p| p).collect(),
         had_errors,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The plain path alone: no fused vectors, no segments.
+    fn exact(source: &str) -> (Vec<Item<'_>>, Vec<Diag>) {
+        let mut diags = Diagnostics::with_cap(usize::MAX);
+        let mut items = Vec::new();
+        parse_exact(source, &mut diags, 0, |chunk| items.extend(chunk));
+        (items, diags.into_vec())
+    }
+
+    /// On one thread of a pool: no segments.
+    fn sequential(source: &str) -> (Vec<Item<'_>>, Vec<Diag>) {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("a pool");
+        pool.install(|| parse(source))
+    }
+
+    const SOURCES: &[&str] = &[
+        "sphere { center: (1, 2, 3), radius: 1 }",
+        "sphere { center: (-1.5, -.25, 3) radius: 1 }",
+        "sphere { center: ( 1 ,\n 2 ,\t3 ) }",
+        "sphere { center: (1, /* c */ 2, 3) }",
+        "sphere { center: (1e3, 2, 3e-2) }",
+        "sphere { center: (1e999, 2, 3) }",
+        "sphere { center: (1, 2) }",
+        "sphere { center: (1, 2, 3, 4) }",
+        "sphere { center: ((1, 2, 3)) }",
+        "sphere { center: -(1, 2, 3) * 2 + (4, 5, 6) / 2 }",
+        "sphere { center: (- 1, 2, 3) }",
+        "sphere { center: (1., 2, 3) }",
+        "sphere { center: (1, 2, 3)x }",
+        "sphere { center: (1, 2, 3 }",
+        "sphere { center (1, 2, 3) }",
+        "sphere { (1, 2, 3) }",
+        "(1, 2, 3) sphere { }",
+        "material m { diffuse: rgb(0.2, 0.3, 0.4), specular: rgb(1) }",
+        "light point { position: (500, 800, -500), diffuse: rgb(0.8) }",
+        "let v = (1, 2, 3); sphere { center: v + (0, 1, 0) }",
+        "let v = (1, 2, 3) sphere { center: v }",
+        "for i in 0..3 { sphere { center: (i, 0, 0), radius: 0.5 } }",
+        "sphere { center: [1, 2, 3] }",
+        "sphere { center: <(1, 2, 3)> }",
+        "sphere { center: @(1, 2, 3) }",
+        "sphere { center: (1, 2, 3) /* never closed",
+        "sphere { center: (00000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000001, 2, 3) }",
+        "sphere { center: (\u{FEFF}1, 2, 3) }",
+        "sphere { center :(1, 2, 3), radius\t: 1, material: m }",
+        "sphere { sphere: 1 }",
+        "sphere { true: 1 }",
+        "sphere { material: sphere { } }",
+        "material: m",
+        "sphere { center\n: (1, 2, 3) }",
+    ];
+
+    #[test]
+    fn fast_paths_give_what_the_plain_path_gives() {
+        for source in SOURCES {
+            assert_eq!(parse(source), exact(source), "{source}");
+        }
+    }
+
+    #[test]
+    fn fused_vectors_build_the_same_tree() {
+        let mut cleanly = 0;
+        for source in SOURCES {
+            let (plain, plain_diags) = exact(source);
+            let mut fused = Vec::new();
+            let clean = parse_clean(source, 0, &AtomicBool::new(false), |items| {
+                fused.extend(items)
+            });
+            if clean {
+                cleanly += 1;
+                assert!(plain_diags.is_empty(), "{source}");
+                assert_eq!(fused, plain, "{source}");
+            }
+        }
+        assert!(cleanly >= 14, "{cleanly}");
+        // The fast path does take the common case.
+        let mut lexer = Lexer::fused("(1, -2.5, .5) rgb(0.2, 0.3, 0.4)");
+        let mut tokens = Vec::new();
+        while let Some((_, token, _)) = lexer.next_token(&mut |_| {}) {
+            tokens.push(token);
+        }
+        assert!(matches!(
+            tokens[..],
+            [Token::Vector(_), Token::Ident("rgb"), Token::Vector(_)]
+        ));
+    }
+
+    /// A file large enough to be parsed in segments, with `bad` written at the start of the
+    /// `n`th sphere's line for each `(n, bad)`.
+    fn big(broken: &[(usize, &str)]) -> String {
+        let mut text = String::from("material m { diffuse: rgb(0.5) }\n");
+        for n in 0..12_000 {
+            if let Some((_, bad)) = broken.iter().find(|(at, _)| *at == n) {
+                text.push_str(bad);
+            }
+            let x = n as f64 * 0.5 - 300.0;
+            text.push_str(&format!(
+                "sphere {{ center: ({x:.3}, -1.25, {}), radius: 0.{}, material: m }}\n",
+                n % 97,
+                n % 9 + 1
+            ));
+        }
+        text
+    }
+
+    #[test]
+    fn segments_give_what_one_thread_gives() {
+        let cases: &[&[(usize, &str)]] = &[
+            &[],
+            &[(11_999, "sphere { radius: }\n")],
+            &[(6_000, "sphere { center: (1, 2 }\n"), (9_000, "@@\n")],
+            &[(1_500, "/*\n"), (4_000, "*/\n")],
+            &[(2_500, "for i in 0..2 {\n"), (7_000, "}\n")],
+            &[(3_000, "sphere {\n")],
+            &[(5_000, "/* never closed\n")],
+            &[(8_000, "let x = 1\n")],
+        ];
+        for broken in cases {
+            let text = big(broken);
+            if rayon::current_num_threads() >= 2 {
+                assert!(segment_cuts(&text).is_some_and(|cuts| cuts.len() > 4));
+            }
+            let parsed = parse(&text);
+            assert_eq!(parsed, exact(&text), "{broken:?}");
+            assert_eq!(parsed, sequential(&text), "{broken:?}");
+        }
     }
 }
