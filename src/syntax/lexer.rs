@@ -476,25 +476,32 @@ fn split_vector<'s>(
 /// the span of the `-` before each if it has one. `start` is where the token begins.
 pub fn vector_numbers(text: &str, start: usize) -> [(f64, Span, Option<Span>); 3] {
     let bytes = text.as_bytes();
+    let at = |i: usize| bytes.get(i).copied().unwrap_or(b')');
     let mut out = [(0.0, Span::default(), None); 3];
+    // After the `(`: three times whitespace, an optional `-`, digits, whitespace, `,` or `)`.
     let mut i = 1;
     for slot in &mut out {
-        while i < bytes.len() && !matches!(bytes[i], b'-' | b'.' | b'0'..=b'9') {
+        while at(i).is_ascii_whitespace() {
             i += 1;
         }
-        let minus = (bytes.get(i) == Some(&b'-')).then(|| {
+        let minus = (at(i) == b'-').then(|| {
             i += 1;
             Span::new(start + i - 1, start + i)
         });
         let begin = i;
-        while i < bytes.len() && matches!(bytes[i], b'.' | b'0'..=b'9') {
+        while matches!(at(i), b'0'..=b'9' | b'.') {
             i += 1;
         }
+        let digits = text.get(begin..i).unwrap_or_default();
         *slot = (
-            parse_number(&text[begin..i]),
+            parse_number(digits),
             Span::new(start + begin, start + i),
             minus,
         );
+        while !matches!(at(i), b',' | b')') {
+            i += 1;
+        }
+        i += 1;
     }
     out
 }

@@ -116,8 +116,11 @@ fn parse_clean<'s>(
 
 /// Sources at least this large are parsed in segments on several threads.
 const PARALLEL_MIN: usize = 512 * 1024;
-/// Roughly how much of the source one segment is.
-const SEGMENT_BYTES: usize = 128 * 1024;
+/// Roughly how much of the source one segment is: big enough that its setup is noise, small
+/// enough that the window of parsed segments waiting to be handed out stays a few megabytes.
+const SEGMENT_BYTES: usize = 64 * 1024;
+/// The most segments parsed ahead of the one being handed out.
+const MAX_WINDOW: usize = 8;
 
 /// Where to cut a large source into segments (the first is 0, the last the length), or `None`
 /// to parse it on this thread: small, one thread, or already on a worker of the pool (waiting
@@ -178,7 +181,7 @@ fn parse_parallel<'s>(
     let count = cuts.len() - 1;
     // Enough to keep every worker busy while this thread checks; few enough that the trees
     // waiting to be handed out stay a few megabytes.
-    let window = 2 * rayon::current_num_threads();
+    let window = (2 * rayon::current_num_threads()).min(MAX_WINDOW);
     let cancel = AtomicBool::new(false);
     let mut delivered = 0;
     let mut clean = true;
@@ -326,6 +329,35 @@ impl<'s> Recent<'s> {
     }
 }
 
+/// How many tokens the splitter may read ahead.
+const AHEAD: usize = 2;
+
+/// The splitter's tokens read ahead: a queue of at most [`AHEAD`], without a `VecDeque`'s
+/// bookkeeping on every token.
+#[derive(Default)]
+struct Ahead<'s>([Option<Spanned<'s>>; AHEAD]);
+
+impl<'s> Ahead<'s> {
+    fn len(&self) -> usize {
+        self.0.iter().take_while(|t| t.is_some()).count()
+    }
+
+    /// Appends a token (there is room: [`Splitter::peek`] reads no further).
+    fn push_back(&mut self, token: Spanned<'s>) {
+        if let Some(slot) = self.0.iter_mut().find(|t| t.is_none()) {
+            *slot = Some(token);
+        }
+    }
+
+    fn get(&self, n: usize) -> Option<Spanned<'s>> {
+        self.0.get(n).copied().flatten()
+    }
+
+    fn pop_front(&mut self) {
+        self.0[0] = self.0[1].take();
+    }
+}
+
 /// What kind of braces a `{` opened.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Braces {
@@ -342,7 +374,7 @@ struct Splitter<'s> {
     /// Where `source` begins in the whole source: added to every span.
     base: usize,
     /// Real tokens read ahead (at most two: `material` needs to see whether `:` follows).
-    ahead: VecDeque<Spanned<'s>>,
+    ahead: Ahead<'s>,
     /// Tokens made up by the splitter (closing braces, a `;`) to hand out first.
     injected: VecDeque<Spanned<'s>>,
     /// The open braces: what they opened and where.
@@ -382,7 +414,7 @@ impl<'s> Splitter<'s> {
             },
             source,
             base,
-            ahead: VecDeque::new(),
+            ahead: Ahead::default(),
             injected: VecDeque::new(),
             open: Vec::new(),
             for_header: false,
@@ -420,13 +452,16 @@ impl<'s> Splitter<'s> {
 
     /// The `n`th real token ahead, reading from the lexer as needed.
     fn peek(&mut self, n: usize) -> Option<Spanned<'s>> {
+        if n >= AHEAD {
+            return None;
+        }
         while self.ahead.len() <= n {
             let diags = &mut self.diags;
             let (start, token, end) = self.lexer.next_token(&mut |d| diags.push(d))?;
             self.ahead
                 .push_back((start + self.base, token, end + self.base));
         }
-        self.ahead.get(n).copied()
+        self.ahead.get(n)
     }
 
     /// The next token of the current item, or `None` where the item ends.
