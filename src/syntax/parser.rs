@@ -183,6 +183,10 @@ fn parse_parallel<'s>(
     // waiting to be handed out stay a few megabytes.
     let window = (2 * rayon::current_num_threads()).min(MAX_WINDOW);
     let cancel = AtomicBool::new(false);
+    // Whoever sets a segment's flag parses it: a worker, or this thread when it needs the
+    // segment before any worker began it (so a machine whose other cores are busy degrades to
+    // the one-thread speed rather than waiting for workers that do not get to run).
+    let claimed: Vec<AtomicBool> = (0..count).map(|_| AtomicBool::new(false)).collect();
     let mut delivered = 0;
     let mut clean = true;
     rayon::in_place_scope(|scope| {
@@ -193,7 +197,11 @@ fn parse_parallel<'s>(
             while spawned < count && spawned < next + window {
                 let (index, sender, cancel) = (spawned, sender.clone(), &cancel);
                 let (start, end) = (cuts[index], cuts[index + 1]);
+                let claimed = &claimed[index];
                 scope.spawn(move |_| {
+                    if claimed.swap(true, Ordering::AcqRel) {
+                        return;
+                    }
                     let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                         let mut chunks = Vec::new();
                         let clean = parse_clean(&source[start..end], start, cancel, |items| {
@@ -206,17 +214,27 @@ fn parse_parallel<'s>(
                 });
                 spawned += 1;
             }
-            while ready[next].is_none() {
-                match receiver.recv() {
-                    Ok((index, segment)) => ready[index] = Some(segment),
-                    Err(_) => break,
-                }
-            }
-            let (chunks, segment_clean) = ready[next].take().unwrap_or_default();
-            for items in chunks {
-                delivered += items.len();
-                each(items);
-            }
+            let segment_clean =
+                if ready[next].is_none() && !claimed[next].swap(true, Ordering::AcqRel) {
+                    let (start, end) = (cuts[next], cuts[next + 1]);
+                    parse_clean(&source[start..end], start, &cancel, |items| {
+                        delivered += items.len();
+                        each(items);
+                    })
+                } else {
+                    while ready[next].is_none() {
+                        match receiver.recv() {
+                            Ok((index, segment)) => ready[index] = Some(segment),
+                            Err(_) => break,
+                        }
+                    }
+                    let (chunks, segment_clean) = ready[next].take().unwrap_or_default();
+                    for items in chunks {
+                        delivered += items.len();
+                        each(items);
+                    }
+                    segment_clean
+                };
             if !segment_clean {
                 clean = false;
                 cancel.store(true, Ordering::Relaxed);
@@ -292,9 +310,14 @@ struct Recent<'s> {
 
 const RECENT: usize = 8;
 
-/// Top-level items parsed per call of the generated parser. Small enough that a chunk's syntax
-/// trees stay a few tens of kilobytes.
+/// Top-level items parsed per call of the generated parser on the plain path. Small enough
+/// that a chunk's syntax trees stay a few tens of kilobytes. (Some diagnostics are given once
+/// per chunk: changing it changes them.)
 const ITEMS_PER_CHUNK: u32 = 64;
+/// The same on the fast path, which words no diagnostics: enough that the parser's own set-up
+/// is amortised, few enough that a chunk's trees, freed together once checked, mostly go back
+/// to the allocator's per-thread cache (64 costs 3% more instructions, in malloc and free).
+const FAST_ITEMS_PER_CHUNK: u32 = 8;
 
 /// Open parentheses allowed in one item (the grammar's expression depth limit is lower).
 const MAX_PARENS: u32 = 256;
@@ -501,7 +524,12 @@ impl<'s> Splitter<'s> {
                 // allocations (and their regrowth) a fifth of the parse time.
                 self.items += 1;
                 let next = self.peek(0);
-                if self.items >= ITEMS_PER_CHUNK || next.is_none() {
+                let per_chunk = if self.fast {
+                    FAST_ITEMS_PER_CHUNK
+                } else {
+                    ITEMS_PER_CHUNK
+                };
+                if self.items >= per_chunk || next.is_none() {
                     self.recent.borrow_mut().next = next;
                     return None;
                 }
