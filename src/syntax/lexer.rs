@@ -64,6 +64,13 @@ pub enum Token<'s> {
     /// else [`Lexer`] hands out the name and the colon, as if it had not been fused.
     #[regex(r"[A-Za-z_][A-Za-z0-9_]*[ \t]*:", |lex| lex.slice())]
     Key(&'s str),
+    /// `name: value,` where the value is a plain (optionally signed) number, a name or a fused
+    /// vector, as one token, for the parser's fast path. The comma is part of it: after a value
+    /// it ends the property, and no number or name token could run on into it. Only the fast
+    /// path keeps it whole (and only where the name is a property name and the value not a
+    /// keyword); everywhere else [`Lexer`] hands out its parts, as if it had not been fused.
+    #[regex(r"[A-Za-z_][A-Za-z0-9_]*[ \t]*:[ \t]*(-?([0-9]+(\.[0-9]+)?|\.[0-9]+)|[A-Za-z_][A-Za-z0-9_]*|\([ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*\))[ \t]*,", |lex| lex.slice())]
+    Field(&'s str),
     /// A name: variable, material, property, light kind or function.
     #[regex(r"[A-Za-z_][A-Za-z0-9_]*")]
     Ident(&'s str),
@@ -145,6 +152,7 @@ impl Token<'_> {
             Token::Comment(_) => "a comment".to_string(),
             Token::Vector(_) => "`(`".to_string(),
             Token::Key(name) => format!("the name `{name}`"),
+            Token::Field(text) => format!("the name `{}`", field_parts(text).0),
             other => format!("`{}`", other.text()),
         }
     }
@@ -298,6 +306,23 @@ impl<'s> Lexer<'s> {
                         word
                     }
                 }
+                Token::Field(text) => {
+                    let (name, value) = field_parts(text);
+                    if self.fuse && field_fusable(name, &text[value.clone()]) {
+                        Token::Field(text)
+                    } else {
+                        let colon = range.start + text[..value.start].rfind(':').unwrap_or(0);
+                        self.parts
+                            .push_back(((colon, Token::Colon, colon + 1), None));
+                        let at = range.start + value.start;
+                        self.value_parts(&text[value], at);
+                        let comma = range.end - 1;
+                        self.parts
+                            .push_back(((comma, Token::Comma, comma + 1), None));
+                        range = range.start..range.start + name.len();
+                        word(name)
+                    }
+                }
                 Token::Vector(text) if !self.fuse || !fusable(text) => {
                     split_vector(text, range.start, &mut self.parts);
                     let ((start, first, end), _) = self.parts.pop_front()?;
@@ -375,6 +400,31 @@ impl<'s> Lexer<'s> {
         }
     }
 
+    /// The tokens of the value of a [`Token::Field`] taken apart, beginning at `start`.
+    fn value_parts(&mut self, value: &'s str, start: usize) {
+        match value.as_bytes().first() {
+            Some(b'(') if self.fuse && fusable(value) => self
+                .parts
+                .push_back(((start, Token::Vector(value), start + value.len()), None)),
+            Some(b'(') => split_vector(value, start, &mut self.parts),
+            Some(b'-' | b'.' | b'0'..=b'9') => {
+                let digits = value.trim_start_matches('-');
+                let at = start + value.len() - digits.len();
+                if at > start {
+                    self.parts
+                        .push_back(((start, Token::Minus, start + 1), None));
+                }
+                let range = at..at + digits.len();
+                let (token, problem) = number_token(parse_number(digits), &range);
+                self.parts
+                    .push_back(((range.start, token, range.end), problem));
+            }
+            _ => self
+                .parts
+                .push_back(((start, word(value), start + value.len()), None)),
+        }
+    }
+
     /// Reports the pending stray run. A lone `<`, `>`, `[` or `]` is probably a vector
     /// written in another language's syntax: it is read as a parenthesis after one report.
     fn flush_stray(&mut self, report: &mut dyn FnMut(LexError)) -> Option<Spanned<'s>> {
@@ -395,6 +445,37 @@ impl<'s> Lexer<'s> {
         }
         paren.map(|t| (run.start, t, run.end))
     }
+}
+
+/// A [`Token::Field`]'s name, and where its value is in it.
+pub fn field_parts(text: &str) -> (&str, std::ops::Range<usize>) {
+    let bytes = text.as_bytes();
+    let skip = |mut i: usize, while_: fn(u8) -> bool| {
+        while bytes.get(i).is_some_and(|&c| while_(c)) {
+            i += 1;
+        }
+        i
+    };
+    let name_len = skip(0, |c| c.is_ascii_alphanumeric() || c == b'_');
+    let colon = skip(name_len, |c| c != b':');
+    let start = skip(colon + 1, |c| c == b' ' || c == b'\t').min(text.len());
+    // Back from the comma over the whitespace before it.
+    let mut end = text.len().saturating_sub(1).max(start);
+    while end > start && matches!(bytes[end - 1], b' ' | b'\t') {
+        end -= 1;
+    }
+    (text.get(..name_len).unwrap_or_default(), start..end)
+}
+
+/// Whether `name: value,` may be handed out as one [`Token::Field`]: the name is a property
+/// name, the value not a keyword (`true`, `auto`), and a number certainly fits an `f64`.
+fn field_fusable(name: &str, value: &str) -> bool {
+    matches!(word(name), Token::Ident(_) | Token::Material)
+        && fusable(value)
+        && match value.as_bytes().first() {
+            Some(b'(' | b'-' | b'.' | b'0'..=b'9') => true,
+            _ => matches!(word(value), Token::Ident(_)),
+        }
 }
 
 /// The keyword or name token for a word.
@@ -671,7 +752,9 @@ mod tests {
                 Token::Colon,
             ]
         );
-        let mut lexer = Lexer::fused("(1, -2, .5) center : sphere: material: (1, 2)");
+        let mut lexer = Lexer::fused(
+            "(1, -2, .5) center : sphere: material: (1, 2) r: -2, m: x\n k: 1e3 k: x , f: true,",
+        );
         let mut tokens = Vec::new();
         while let Some((_, token, _)) = lexer.next_token(&mut |_| {}) {
             tokens.push(token);
@@ -689,6 +772,17 @@ mod tests {
                 Token::Comma,
                 n(2.0),
                 Token::RParen,
+                Token::Field("r: -2,"),
+                // Not followed by a comma: not fused.
+                Token::Key("m"),
+                Token::Ident("x"),
+                Token::Key("k"),
+                n(1000.0),
+                Token::Field("k: x ,"),
+                Token::Ident("f"),
+                Token::Colon,
+                Token::True,
+                Token::Comma,
             ]
         );
     }

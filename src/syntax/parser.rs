@@ -18,7 +18,9 @@ use lalrpop_util::{ErrorRecovery, ParseError};
 use crate::diag::{Code, Diag, Diagnostics, did_you_mean};
 use crate::syntax::Span;
 use crate::syntax::ast::*;
-use crate::syntax::lexer::{ITEM_KEYWORDS, Lexer, Spanned, Token, vector_numbers};
+use crate::syntax::lexer::{
+    ITEM_KEYWORDS, Lexer, Spanned, Token, field_parts, parse_number, vector_numbers,
+};
 
 lalrpop_util::lalrpop_mod!(
     #[allow(clippy::all, clippy::pedantic, unused, missing_docs)]
@@ -921,6 +923,41 @@ impl<'s> Ctx<'s> {
         parts
     }
 
+    /// A fused `name: value,` beginning at `start`: the property the grammar builds for the
+    /// same text lexed token by token.
+    pub fn field(&mut self, text: &'s str, start: usize) -> Property<'s> {
+        let (name, range) = field_parts(text);
+        let (at, end) = (start + range.start, start + range.end);
+        let value = &text[range];
+        let value = match value.as_bytes().first() {
+            Some(b'(') => {
+                let items = self.vector_parts(value, at);
+                self.tuple(items, Span::new(at, end))
+            }
+            Some(b'-' | b'.' | b'0'..=b'9') => {
+                let digits = value.trim_start_matches('-');
+                let begin = end - digits.len();
+                let number = Expr::leaf(
+                    ExprKind::Number(parse_number(digits)),
+                    Span::new(begin, end),
+                );
+                if begin > at {
+                    self.neg(number, Span::new(at, end))
+                } else {
+                    number
+                }
+            }
+            _ => Expr::leaf(ExprKind::Name(value), Span::new(at, end)),
+        };
+        Property {
+            name: Ident {
+                name,
+                span: Span::new(start, start + name.len()),
+            },
+            value,
+        }
+    }
+
     /// `(a)` is `a`; `(x, y, z)` is a vector; other lengths are left for `check` to report.
     pub fn tuple(&mut self, mut items: Vec<Expr<'s>>, span: Span) -> Expr<'s> {
         if items.len() == 1 {
@@ -1054,7 +1091,7 @@ impl<'s> Ctx<'s> {
         // path, the only one whose errors are worded, never hands them out.
         let expected: Vec<String> = expected
             .iter()
-            .filter(|e| !matches!(e.trim_matches('"'), "Vector" | "Key"))
+            .filter(|e| !matches!(e.trim_matches('"'), "Vector" | "Key" | "Field"))
             .cloned()
             .collect();
         let expected = &expected[..];
@@ -1295,6 +1332,22 @@ mod tests {
         "sphere { material: sphere { } }",
         "material: m",
         "sphere { center\n: (1, 2, 3) }",
+        "sphere { radius: 2.5e3, material: m }",
+        "sphere { radius: 2.5e3: 4 }",
+        "sphere { radius: 3px }",
+        "sphere { radius: 2 * 3 }",
+        "sphere { radius: 2 // two\n }",
+        "sphere { radius: -2.5 material: m }",
+        "sphere { radius: 1..2 }",
+        "sphere { a: b: c }",
+        "sphere { material: m(1, 2, 3) }",
+        "material m { diffuse: rgb(0.5), shadows: true, epsilon: auto }",
+        "sphere { center: (1, 2, 3) + (0, 1, 0), radius: r }",
+        "sphere { center: (1, 2, 3)(4) }",
+        "sphere { sphere: 2 }",
+        "sphere { radius: 2 sphere { radius: 1 }",
+        "sphere { radius:2}",
+        "sphere { radius : -.5 }",
     ];
 
     #[test]
@@ -1330,6 +1383,72 @@ mod tests {
             tokens[..],
             [Token::Vector(_), Token::Ident("rgb"), Token::Vector(_)]
         ));
+    }
+
+    /// Random edits of a scene: the fast paths must give what the plain path gives.
+    #[test]
+    fn fast_paths_agree_on_mutated_scenes() {
+        let scene = "render { width: 64, background: rgb(0.05, 0.05, 0.1) }\n\
+                     camera { eye: (0, 3, -9), look_at: (0, 0, 0), fov: 40 }\n\
+                     light point { position: (5, 8, -5), diffuse: rgb(0.8) }\n\
+                     material m { diffuse: rgb(0.2, 0.5, 0.8), shininess: 40, reflectivity: .25 }\n\
+                     plane { normal: (0, 1, 0), offset: -1, material: m }\n\
+                     let r = 0.5;\n\
+                     for i in 0..3 { sphere { center: (i * 2, r, -1.5), radius: r, material: m } }\n\
+                     sphere { center: (-1.25, 0.5, 3), radius: 0.75 material: m }\n";
+        let pieces = [
+            "",
+            " ",
+            "\n",
+            ",",
+            ":",
+            "(",
+            ")",
+            "{",
+            "}",
+            "-",
+            "1",
+            "2.5",
+            "e3",
+            "x",
+            "m",
+            ".",
+            "*",
+            "/* c */",
+            "//",
+            "sphere",
+            "material",
+            "true",
+            ";",
+            "\"",
+            "@",
+            "(1, 2, 3)",
+            "radius: 2",
+            "center: (1, -2, 3)",
+            "material: m",
+        ];
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = move |n: usize| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % n as u64) as usize
+        };
+        for _ in 0..3000 {
+            let mut text = scene.to_string();
+            for _ in 0..1 + next(3) {
+                let mut at = next(text.len() + 1);
+                while !text.is_char_boundary(at) {
+                    at -= 1;
+                }
+                let mut end = (at + next(4)).min(text.len());
+                while !text.is_char_boundary(end) {
+                    end -= 1;
+                }
+                text.replace_range(at..end, pieces[next(pieces.len())]);
+            }
+            assert_eq!(parse(&text), exact(&text), "{text}");
+        }
     }
 
     /// A file large enough to be parsed in segments, with `bad` written at the start of the
