@@ -71,6 +71,10 @@ pub enum Token<'s> {
     /// keyword); everywhere else [`Lexer`] hands out its parts, as if it had not been fused.
     #[regex(r"[A-Za-z_][A-Za-z0-9_]*[ \t]*:[ \t]*(-?([0-9]+(\.[0-9]+)?|\.[0-9]+)|[A-Za-z_][A-Za-z0-9_]*|\([ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*\))[ \t]*,", |lex| lex.slice())]
     Field(&'s str),
+    /// `name: value }`: the same as [`Token::Field`] for the last property of a block, the
+    /// block's `}` included (the splitter reads it as that `}`).
+    #[regex(r"[A-Za-z_][A-Za-z0-9_]*[ \t]*:[ \t]*(-?([0-9]+(\.[0-9]+)?|\.[0-9]+)|[A-Za-z_][A-Za-z0-9_]*|\([ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*\))[ \t]*\}", |lex| lex.slice())]
+    FieldEnd(&'s str),
     /// A name: variable, material, property, light kind or function.
     #[regex(r"[A-Za-z_][A-Za-z0-9_]*")]
     Ident(&'s str),
@@ -152,7 +156,9 @@ impl Token<'_> {
             Token::Comment(_) => "a comment".to_string(),
             Token::Vector(_) => "`(`".to_string(),
             Token::Key(name) => format!("the name `{name}`"),
-            Token::Field(text) => format!("the name `{}`", field_parts(text).0),
+            Token::Field(text) | Token::FieldEnd(text) => {
+                format!("the name `{}`", field_parts(text).0)
+            }
             other => format!("`{}`", other.text()),
         }
     }
@@ -306,19 +312,22 @@ impl<'s> Lexer<'s> {
                         word
                     }
                 }
-                Token::Field(text) => {
+                Token::Field(text) | Token::FieldEnd(text) => {
                     let (name, value) = field_parts(text);
                     if self.fuse && field_fusable(name, &text[value.clone()]) {
-                        Token::Field(text)
+                        token
                     } else {
                         let colon = range.start + text[..value.start].rfind(':').unwrap_or(0);
                         self.parts
                             .push_back(((colon, Token::Colon, colon + 1), None));
                         let at = range.start + value.start;
                         self.value_parts(&text[value], at);
-                        let comma = range.end - 1;
-                        self.parts
-                            .push_back(((comma, Token::Comma, comma + 1), None));
+                        let last = match token {
+                            Token::Field(_) => Token::Comma,
+                            _ => Token::RBrace,
+                        };
+                        let at = range.end - 1;
+                        self.parts.push_back(((at, last, at + 1), None));
                         range = range.start..range.start + name.len();
                         word(name)
                     }
@@ -447,7 +456,7 @@ impl<'s> Lexer<'s> {
     }
 }
 
-/// A [`Token::Field`]'s name, and where its value is in it.
+/// A [`Token::Field`]'s or [`Token::FieldEnd`]'s name, and where its value is in it.
 pub fn field_parts(text: &str) -> (&str, std::ops::Range<usize>) {
     let bytes = text.as_bytes();
     let skip = |mut i: usize, while_: fn(u8) -> bool| {
@@ -459,7 +468,7 @@ pub fn field_parts(text: &str) -> (&str, std::ops::Range<usize>) {
     let name_len = skip(0, |c| c.is_ascii_alphanumeric() || c == b'_');
     let colon = skip(name_len, |c| c != b':');
     let start = skip(colon + 1, |c| c == b' ' || c == b'\t').min(text.len());
-    // Back from the comma over the whitespace before it.
+    // Back from the `,` or `}` over the whitespace before it.
     let mut end = text.len().saturating_sub(1).max(start);
     while end > start && matches!(bytes[end - 1], b' ' | b'\t') {
         end -= 1;
@@ -753,7 +762,7 @@ mod tests {
             ]
         );
         let mut lexer = Lexer::fused(
-            "(1, -2, .5) center : sphere: material: (1, 2) r: -2, m: x\n k: 1e3 k: x , f: true,",
+            "(1, -2, .5) center : sphere: material: (1, 2) r: -2, m: x\n k: 1e3 k: x , f: true, m: y }",
         );
         let mut tokens = Vec::new();
         while let Some((_, token, _)) = lexer.next_token(&mut |_| {}) {
@@ -783,6 +792,7 @@ mod tests {
                 Token::Colon,
                 Token::True,
                 Token::Comma,
+                Token::FieldEnd("m: y }"),
             ]
         );
     }

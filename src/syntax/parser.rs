@@ -549,7 +549,7 @@ impl<'s> Splitter<'s> {
                         }
                         continue;
                     }
-                    if kind == Token::RBrace {
+                    if matches!(kind, Token::RBrace | Token::FieldEnd(_)) {
                         self.ahead.pop_front();
                         self.diags.push(
                             Diag::error(Code::UnmatchedBrace, "unmatched `}`")
@@ -607,7 +607,7 @@ impl<'s> Splitter<'s> {
                     };
                     self.open.push((braces, Span::new(start, end)));
                 }
-                Token::RBrace => {
+                Token::RBrace | Token::FieldEnd(_) => {
                     self.open.pop();
                     if self.open.is_empty() {
                         self.over = true;
@@ -635,7 +635,7 @@ impl<'s> Splitter<'s> {
                     depth += 1;
                     false
                 }
-                Token::RParen | Token::RBrace => {
+                Token::RParen | Token::RBrace | Token::FieldEnd(_) => {
                     depth -= 1;
                     depth == 0
                 }
@@ -923,8 +923,8 @@ impl<'s> Ctx<'s> {
         parts
     }
 
-    /// A fused `name: value,` beginning at `start`: the property the grammar builds for the
-    /// same text lexed token by token.
+    /// A fused `name: value,` or `name: value }` beginning at `start`: the property the
+    /// grammar builds for the same text lexed token by token.
     pub fn field(&mut self, text: &'s str, start: usize) -> Property<'s> {
         let (name, range) = field_parts(text);
         let (at, end) = (start + range.start, start + range.end);
@@ -1091,7 +1091,7 @@ impl<'s> Ctx<'s> {
         // path, the only one whose errors are worded, never hands them out.
         let expected: Vec<String> = expected
             .iter()
-            .filter(|e| !matches!(e.trim_matches('"'), "Vector" | "Key" | "Field"))
+            .filter(|e| !matches!(e.trim_matches('"'), "Vector" | "Key" | "Field" | "FieldEnd"))
             .cloned()
             .collect();
         let expected = &expected[..];
@@ -1348,6 +1348,14 @@ mod tests {
         "sphere { radius: 2 sphere { radius: 1 }",
         "sphere { radius:2}",
         "sphere { radius : -.5 }",
+        "sphere { center: (1, 2, 3) }",
+        "sphere { radius: 2 } }",
+        "radius: 2 } sphere { }",
+        "for i in 0..2 { radius: 1 }",
+        "for i in 0..2 { sphere { radius: i } }",
+        "sphere { radius: true }",
+        "sphere { in: 1 }",
+        "sphere { material: m }\nsphere { material: n\t}",
     ];
 
     #[test]
