@@ -457,20 +457,25 @@ impl<'s> Lexer<'s> {
 }
 
 /// A [`Token::Field`]'s or [`Token::FieldEnd`]'s name, and where its value is in it.
+#[inline]
 pub fn field_parts(text: &str) -> (&str, std::ops::Range<usize>) {
     let bytes = text.as_bytes();
-    let skip = |mut i: usize, while_: fn(u8) -> bool| {
-        while bytes.get(i).is_some_and(|&c| while_(c)) {
-            i += 1;
-        }
-        i
-    };
-    let name_len = skip(0, |c| c.is_ascii_alphanumeric() || c == b'_');
-    let colon = skip(name_len, |c| c != b':');
-    let start = skip(colon + 1, |c| c == b' ' || c == b'\t').min(text.len());
+    let mut i = 0;
+    while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
+        i += 1;
+    }
+    let name_len = i;
+    while i < bytes.len() && bytes[i] != b':' {
+        i += 1;
+    }
+    i += 1;
+    while i < bytes.len() && (bytes[i] == b' ' || bytes[i] == b'\t') {
+        i += 1;
+    }
+    let start = i.min(bytes.len());
     // Back from the `,` or `}` over the whitespace before it.
-    let mut end = text.len().saturating_sub(1).max(start);
-    while end > start && matches!(bytes[end - 1], b' ' | b'\t') {
+    let mut end = bytes.len().saturating_sub(1).max(start);
+    while end > start && (bytes[end - 1] == b' ' || bytes[end - 1] == b'\t') {
         end -= 1;
     }
     (text.get(..name_len).unwrap_or_default(), start..end)

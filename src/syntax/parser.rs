@@ -172,6 +172,20 @@ fn item_start_after(source: &str, from: usize) -> Option<usize> {
 /// A segment's result: its clean chunks of items, and whether all of it was clean.
 type Segment<'s> = (Vec<Vec<Item<'s>>>, bool);
 
+/// Parses the segment `start..end` of `source` on the fast path, keeping its items.
+fn parse_segment<'s>(
+    source: &'s str,
+    start: usize,
+    end: usize,
+    cancel: &AtomicBool,
+) -> Segment<'s> {
+    let mut chunks = Vec::new();
+    let clean = parse_clean(&source[start..end], start, cancel, |items| {
+        chunks.push(items)
+    });
+    (chunks, clean)
+}
+
 /// Parses the segments between `cuts` on the thread pool, a few ahead at a time, and hands
 /// their items to `each` in order on this thread. `None` if every segment was clean; otherwise
 /// the number of items handed out, all from before the first problem.
@@ -205,11 +219,7 @@ fn parse_parallel<'s>(
                         return;
                     }
                     let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        let mut chunks = Vec::new();
-                        let clean = parse_clean(&source[start..end], start, cancel, |items| {
-                            chunks.push(items)
-                        });
-                        (chunks, clean)
+                        parse_segment(source, start, end, cancel)
                     }));
                     // A panic is left for the plain path to meet again, on the caller's thread.
                     let _ = sender.send((index, parsed.unwrap_or_else(|_| (Vec::new(), false))));
@@ -225,6 +235,21 @@ fn parse_parallel<'s>(
                     })
                 } else {
                     while ready[next].is_none() {
+                        match receiver.try_recv() {
+                            Ok((index, segment)) => {
+                                ready[index] = Some(segment);
+                                continue;
+                            }
+                            Err(mpsc::TryRecvError::Disconnected) => break,
+                            Err(mpsc::TryRecvError::Empty) => {}
+                        }
+                        // Rather than wait, parse a later segment that no worker has begun.
+                        let idle =
+                            (next + 1..spawned).find(|&j| !claimed[j].swap(true, Ordering::AcqRel));
+                        if let Some(j) = idle {
+                            ready[j] = Some(parse_segment(source, cuts[j], cuts[j + 1], &cancel));
+                            continue;
+                        }
                         match receiver.recv() {
                             Ok((index, segment)) => ready[index] = Some(segment),
                             Err(_) => break,
