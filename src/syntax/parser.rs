@@ -1,9 +1,9 @@
 //! Grammar glue: cuts the token stream into top-level items, runs the generated LALRPOP parser
 //! on each, and words its errors for people.
 //!
-//! Parsing item by item keeps memory proportional to the largest item rather than the file (a
-//! 100,000-sphere scene never holds more than one sphere's tree), and gives error recovery at
-//! every item keyword for free: the splitter knows the brace structure, so a block whose `}` is
+//! Parsing item by item keeps memory proportional to a chunk of items rather than the file (a
+//! 100,000-sphere scene never holds more than a few segments' trees, see [`parse_items`]), and
+//! gives error recovery at every item keyword for free: the splitter knows the brace structure, so a block whose `}` is
 //! missing is closed where the next item begins, with one diagnostic that points at both places.
 
 use std::cell::RefCell;
@@ -156,11 +156,12 @@ fn item_start_after(source: &str, from: usize) -> Option<usize> {
     loop {
         let line = at + source.get(at..)?.find('\n')? + 1;
         let rest = &bytes[line..];
+        // Not `material:` (a property at the start of a line).
         let keyword = ITEM_KEYWORDS.iter().any(|k| {
             rest.starts_with(k.as_bytes())
                 && rest
                     .get(k.len())
-                    .is_some_and(|&c| !(c.is_ascii_alphanumeric() || c == b'_'))
+                    .is_some_and(|&c| !(c.is_ascii_alphanumeric() || c == b'_' || c == b':'))
         });
         if keyword {
             return Some(line);
@@ -1290,12 +1291,14 @@ fn expected_words(expected: &[String]) -> String {
     }
 }
 
+// `filter_map(|p| p)`, not `flatten()`: it collects in place (`Option<Property>` is the size of
+// `Property`), where `flatten` allocates a second vector; 2.7% of the front end's instructions.
+#[allow(clippy::filter_map_identity)]
 fn block<'s>(kind: BlockKind, keyword: Span, props: Vec<Option<Property<'s>>>) -> Block<'s> {
     let had_errors = props.iter().any(Option::is_none);
     Block {
         kind,
         keyword,
-        // In place: `Option<Property>` is the size of `Property`.
         properties: props.into_iter().filter_map(|p| p).collect(),
         had_errors,
     }
