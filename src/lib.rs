@@ -53,7 +53,7 @@ pub fn compile(source: &Source, options: &CompileOptions) -> Compiled {
     let mut diagnostics = Diagnostics::with_cap(options.cap);
     let mut checker = Checker::new(options.limits, options.cap);
     syntax::parse_items(source.text(), &mut diagnostics, |items| {
-        checker.check_items(&items)
+        checker.check_items(items)
     });
     let (checked, check_diags) = checker.finish(diagnostics.has_syntax_errors());
     diagnostics.absorb(check_diags);

@@ -32,11 +32,12 @@ lalrpop_util::lalrpop_mod!(
 pub fn parse(source: &str) -> (Vec<Item<'_>>, Vec<Diag>) {
     let mut diags = Diagnostics::with_cap(usize::MAX);
     let mut items = Vec::new();
-    parse_items(source, &mut diags, |chunk| items.extend(chunk));
+    parse_items(source, &mut diags, |chunk| items.extend_from_slice(chunk));
     (items, diags.into_vec())
 }
 
-/// Parses `source` one top-level item at a time, handing each to `each` as soon as it is built.
+/// Parses `source` one top-level item at a time, handing each to `each` (a chunk at a time) as
+/// soon as it is built.
 /// Lexical and syntax errors go to `diags` in source order.
 ///
 /// Two fast paths come first, each trusted only where it met no problem at all: vector
@@ -48,7 +49,7 @@ pub fn parse(source: &str) -> (Vec<Item<'_>>, Vec<Diag>) {
 pub fn parse_items<'s>(
     source: &'s str,
     diags: &mut Diagnostics,
-    mut each: impl FnMut(Vec<Item<'s>>),
+    mut each: impl FnMut(&[Item<'s>]),
 ) {
     let delivered = match segment_cuts(source) {
         Some(cuts) => parse_parallel(source, &cuts, &mut each),
@@ -56,7 +57,7 @@ pub fn parse_items<'s>(
             let mut delivered = 0;
             let clean = parse_clean(source, 0, &AtomicBool::new(false), |items| {
                 delivered += items.len();
-                each(items);
+                each(&items);
             });
             (!clean).then_some(delivered)
         }
@@ -72,17 +73,16 @@ fn parse_exact<'s>(
     source: &'s str,
     diags: &mut Diagnostics,
     mut skip: usize,
-    mut each: impl FnMut(Vec<Item<'s>>),
+    mut each: impl FnMut(&[Item<'s>]),
 ) {
-    let trailing = run(source, 0, false, |mut items, found, _| {
+    let trailing = run(source, 0, false, |items, found, _| {
         for diag in found {
             diags.syntax(diag);
         }
         let skipped = skip.min(items.len());
         skip -= skipped;
-        items.drain(..skipped);
-        if !items.is_empty() {
-            each(items);
+        if skipped < items.len() {
+            each(&items[skipped..]);
         }
         true
     });
@@ -193,7 +193,7 @@ fn parse_segment<'s>(
 fn parse_parallel<'s>(
     source: &'s str,
     cuts: &[usize],
-    each: &mut impl FnMut(Vec<Item<'s>>),
+    each: &mut impl FnMut(&[Item<'s>]),
 ) -> Option<usize> {
     let count = cuts.len() - 1;
     // Enough to keep every worker busy while this thread checks; few enough that the trees
@@ -209,6 +209,8 @@ fn parse_parallel<'s>(
     rayon::in_place_scope(|scope| {
         let (sender, receiver) = mpsc::channel::<(usize, Segment<'s>)>();
         let mut ready: Vec<Option<Segment<'s>>> = (0..count).map(|_| None).collect();
+        // Segments this thread parsed itself.
+        let mut mine = vec![false; count];
         let mut spawned = 0;
         for next in 0..count {
             while spawned < count && spawned < next + window {
@@ -232,7 +234,7 @@ fn parse_parallel<'s>(
                     let (start, end) = (cuts[next], cuts[next + 1]);
                     parse_clean(&source[start..end], start, &cancel, |items| {
                         delivered += items.len();
-                        each(items);
+                        each(&items);
                     })
                 } else {
                     while ready[next].is_none() {
@@ -249,6 +251,7 @@ fn parse_parallel<'s>(
                             (next + 1..spawned).find(|&j| !claimed[j].swap(true, Ordering::AcqRel));
                         if let Some(j) = idle {
                             ready[j] = Some(parse_segment(source, cuts[j], cuts[j + 1], &cancel));
+                            mine[j] = true;
                             continue;
                         }
                         match receiver.recv() {
@@ -257,9 +260,14 @@ fn parse_parallel<'s>(
                         }
                     }
                     let (chunks, segment_clean) = ready[next].take().unwrap_or_default();
-                    for items in chunks {
+                    for items in &chunks {
                         delivered += items.len();
                         each(items);
+                    }
+                    // A worker's trees go back to the pool to be freed: freeing them here would
+                    // hand every block to another thread's malloc arena, under its lock.
+                    if !mine[next] {
+                        scope.spawn(move |_| drop(chunks));
                     }
                     segment_clean
                 };
@@ -1312,7 +1320,9 @@ mod tests {
     fn exact(source: &str) -> (Vec<Item<'_>>, Vec<Diag>) {
         let mut diags = Diagnostics::with_cap(usize::MAX);
         let mut items = Vec::new();
-        parse_exact(source, &mut diags, 0, |chunk| items.extend(chunk));
+        parse_exact(source, &mut diags, 0, |chunk| {
+            items.extend_from_slice(chunk)
+        });
         (items, diags.into_vec())
     }
 
