@@ -206,7 +206,16 @@ fn parse_parallel<'s>(
     let claimed: Vec<AtomicBool> = (0..count).map(|_| AtomicBool::new(false)).collect();
     let mut delivered = 0;
     let mut clean = true;
-    rayon::in_place_scope(|scope| {
+    // This thread parses and checks too, so the workers are one fewer than the cores: with as
+    // many workers as cores, their spinning took the checker's core, and repeated compiles in
+    // one process (a benchmark, the viewer's reloads) ran 60% slower than on one thread.
+    let Ok(pool) = rayon::ThreadPoolBuilder::new()
+        .num_threads(rayon::current_num_threads() - 1)
+        .build()
+    else {
+        return Some(0);
+    };
+    pool.in_place_scope(|scope| {
         let (sender, receiver) = mpsc::channel::<(usize, Segment<'s>)>();
         let mut ready: Vec<Option<Segment<'s>>> = (0..count).map(|_| None).collect();
         // Segments this thread parsed itself.
