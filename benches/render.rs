@@ -1,7 +1,9 @@
-//! Render-phase benchmark: model1 and model2 at 1920×1080, 1 sample, depth 5 (issue 3).
+//! Render-phase benchmark: the bundled `scenes/model1.scene` and `scenes/model2.scene` (the
+//! workload of POV-Ray's peers in ../shared/peers), at 1920×1080, 1 sample, depth 5 (issue 3).
 //!
-//! `cargo bench --features bench --bench render` prints Mrays/s from one timed render per scene, then lets
-//! criterion measure the render phase (scene preparation included, PNG writing excluded).
+//! `cargo bench --features bench --bench render` prints Mrays/s from one timed render per scene,
+//! then lets criterion measure the render phase (scene preparation included, PNG writing
+//! excluded). All cores; `RAYON_NUM_THREADS` does not apply (the renderer makes its own pool).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -10,9 +12,13 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rayq::render::{Film, RenderOptions, render};
 use rayq::scene::Scene;
 
-#[path = "../tests/scenes.rs"]
-#[allow(dead_code)]
-mod scenes;
+/// The bundled scene file `name`, compiled.
+fn bundled(name: &str) -> Scene {
+    let path = format!("{}/scenes/{name}.scene", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).expect("the bundled scene");
+    let (_, compiled) = rayq::compile_str(&path, &text);
+    compiled.scene.expect("the bundled scene compiles")
+}
 
 fn full_hd(mut scene: Scene) -> Scene {
     scene.settings.width = 1920;
@@ -28,8 +34,8 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("render 1920x1080");
     group.sample_size(10);
     for (name, scene) in [
-        ("model1", full_hd(scenes::model1(1, 1))),
-        ("model2", full_hd(scenes::model2(1, 1))),
+        ("model1", full_hd(bundled("model1"))),
+        ("model2", full_hd(bundled("model2"))),
     ] {
         let film = Film::for_scene(&scene);
         let start = Instant::now();
