@@ -335,10 +335,6 @@ impl Bvh {
 struct BinaryTree(Vec<BinaryNode>);
 
 impl BinaryTree {
-    fn push(&mut self, node: BinaryNode) {
-        self.0.push(node);
-    }
-
     /// Builds the node for `items` (a slice of `order` starting at `offset`) and returns its index.
     fn build_node(
         &mut self,
@@ -352,7 +348,7 @@ impl BinaryTree {
             .iter()
             .fold(Aabb::EMPTY, |a, &i| a.union(boxes[i as usize]));
         let index = self.0.len();
-        self.push(BinaryNode {
+        self.0.push(BinaryNode {
             bounds,
             first: offset as u32,
             count: items.len() as u32,

@@ -479,7 +479,7 @@ impl<'a> Worker<'a> {
         let scene = self.scene;
         let (stack, sums, stats) = (&mut self.stack, &mut self.sums, &mut self.stats);
         let mut traced = 0u64;
-        // In place: moving each 52-byte ray out of the queue was a fifth of this loop's cost.
+        // In place, in queue order: each ray is read where it lies rather than moved out first.
         self.lights.drain_each(|ray| {
             traced += 1;
             match scene.transmittance_with(ray.o, ray.d, ray.t_max, ray.w_max, stack) {

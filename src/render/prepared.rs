@@ -320,8 +320,8 @@ impl PreparedScene {
         }
         for i in 0..ns {
             let m = self.materials[self.spheres.material[i] as usize];
-            let f = -self.spheres.center(i);
-            let r = f64::from(self.spheres.radius(i));
+            let (c, r) = self.spheres.center_radius(i);
+            let f = -c;
             if m.transparency > 0.0 && f.dot(f) - r * r < 0.0 {
                 inside.push((self.spheres.radius(i), i as u32));
             }
@@ -469,8 +469,8 @@ impl PreparedScene {
 }
 
 /// Whether every component of the ray is finite: `x · 0` is 0 for a finite `x` and NaN for an
-/// infinite or NaN one, so the sum of the products is 0 exactly when all are finite (a quarter
-/// of the instructions of six `is_finite` tests).
+/// infinite or NaN one, so the sum of the products is 0 exactly when all are finite (fewer
+/// instructions than six `is_finite` tests, which branch on each component's bits).
 #[inline(always)]
 fn finite_ray(o: Vec3, d: Vec3) -> bool {
     let zero = o * 0.0 + d * 0.0;

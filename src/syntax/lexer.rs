@@ -705,6 +705,37 @@ mod tests {
         (tokens, diags)
     }
 
+    /// `word`, the fast path's keyword table, must say what the logos lexer says for every
+    /// word: each keyword, and words that only begin or end like one.
+    #[test]
+    fn word_agrees_with_the_lexer() {
+        let words = [
+            "render",
+            "camera",
+            "material",
+            "light",
+            "plane",
+            "sphere",
+            "let",
+            "for",
+            "in",
+            "true",
+            "false",
+            "auto",
+            "renders",
+            "inside",
+            "falsey",
+            "x",
+            "mat_1",
+            "_lighting",
+        ];
+        for w in words {
+            let (tokens, diags) = lex(w);
+            assert!(diags.is_empty(), "{w}");
+            assert_eq!(tokens, vec![word(w)], "{w}");
+        }
+    }
+
     #[test]
     fn keywords_names_and_punctuation() {
         let (tokens, diags) = lex("sphere { center: (0, 1.5, -2) } spheres");

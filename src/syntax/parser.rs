@@ -125,8 +125,9 @@ const SEGMENT_BYTES: usize = 64 * 1024;
 const MAX_WINDOW: usize = 8;
 
 /// Where to cut a large source into segments (the first is 0, the last the length), or `None`
-/// to parse it on this thread: small, one thread, or already on a worker of the pool (waiting
-/// there for other workers could leave the pool without a thread to run them).
+/// to parse it on this thread: small, one thread, or already on a worker of some thread pool
+/// (that pool's threads are busy with its own work; a parse pool beside them would
+/// oversubscribe the cores).
 fn segment_cuts(source: &str) -> Option<Vec<usize>> {
     if source.len() < PARALLEL_MIN
         || rayon::current_thread_index().is_some()
