@@ -16,6 +16,14 @@ pub mod syntax;
 #[cfg(feature = "viewer")]
 pub mod viewer;
 
+/// mimalloc, for every binary that links rayq (the `rayq` command, tests, benchmarks): the
+/// parallel parse builds syntax trees on one thread that another thread checks, and with glibc's
+/// malloc that took half as much CPU time again as the same work on one thread (ARCHITECTURE.md,
+/// "Memory"). Embedders who bring their own allocator turn the `mimalloc` feature off.
+#[cfg(feature = "mimalloc")]
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use check::{Checker, Limits};
 use diag::{DEFAULT_CAP, Diagnostics};
 use scene::Scene;
@@ -52,6 +60,7 @@ pub struct Compiled {
 pub fn compile(source: &Source, options: &CompileOptions) -> Compiled {
     let mut diagnostics = Diagnostics::with_cap(options.cap);
     let mut checker = Checker::new(options.limits, options.cap);
+    checker.expect_source_len(source.text().len());
     syntax::parse_items(source.text(), &mut diagnostics, |items| {
         checker.check_items(items)
     });

@@ -7,6 +7,12 @@
 use crate::check::Checked;
 use crate::scene::{Material, Plane, Scene, Sphere};
 
+// Lowering the spheres reuses their vector only if the two records have one size and alignment.
+const _: () = assert!(
+    size_of::<crate::check::CheckedSphere>() == size_of::<Sphere>()
+        && align_of::<crate::check::CheckedSphere>() == align_of::<Sphere>()
+);
+
 /// Builds the scene from a program that checked without errors.
 pub fn lower(checked: Checked<'_>) -> Scene {
     let mut materials: Vec<Material> = checked.materials.into_iter().map(|m| m.material).collect();
@@ -25,6 +31,7 @@ pub fn lower(checked: Checked<'_>) -> Scene {
             }),
         }
     };
+    // In place: a checked sphere has a lowered sphere's size (`Checked::spheres`).
     let spheres = checked
         .spheres
         .into_iter()
