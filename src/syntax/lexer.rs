@@ -9,6 +9,7 @@ use logos::Logos;
 
 use crate::diag::{Code, Diag};
 use crate::syntax::Span;
+use crate::syntax::fused::Fused;
 
 /// A `#rrggbb` colour as 0..=255 components.
 pub type Rgb8 = [u8; 3];
@@ -59,22 +60,16 @@ pub enum Token<'s> {
     /// `auto`
     #[token("auto")]
     Auto,
-    /// `name:` (a property name and its colon) as one token, for the parser's fast path, which
-    /// only keeps it whole where the name is not a keyword other than `material`; everywhere
-    /// else [`Lexer`] hands out the name and the colon, as if it had not been fused.
-    #[regex(r"[A-Za-z_][A-Za-z0-9_]*[ \t]*:", |lex| lex.slice())]
-    Key(&'s str),
+    /// `name:` (a property name and its colon) as one token, on the parser's fast path only
+    /// (recognised by [`super::fused`], not by `logos`).
+    Key(Fused<'s>),
     /// `name: value,` where the value is a plain (optionally signed) number, a name or a fused
-    /// vector, as one token, for the parser's fast path. The comma is part of it: after a value
-    /// it ends the property, and no number or name token could run on into it. Only the fast
-    /// path keeps it whole (and only where the name is a property name and the value not a
-    /// keyword); everywhere else [`Lexer`] hands out its parts, as if it had not been fused.
-    #[regex(r"[A-Za-z_][A-Za-z0-9_]*[ \t]*:[ \t]*(-?([0-9]+(\.[0-9]+)?|\.[0-9]+)|[A-Za-z_][A-Za-z0-9_]*|\([ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*\))[ \t]*,", |lex| lex.slice())]
-    Field(&'s str),
+    /// vector, as one token, on the parser's fast path only ([`super::fused`]). The comma is
+    /// part of it: after a value it ends the property.
+    Field(Fused<'s>),
     /// `name: value }`: the same as [`Token::Field`] for the last property of a block, the
     /// block's `}` included (the splitter reads it as that `}`).
-    #[regex(r"[A-Za-z_][A-Za-z0-9_]*[ \t]*:[ \t]*(-?([0-9]+(\.[0-9]+)?|\.[0-9]+)|[A-Za-z_][A-Za-z0-9_]*|\([ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*\))[ \t]*\}", |lex| lex.slice())]
-    FieldEnd(&'s str),
+    FieldEnd(Fused<'s>),
     /// A name: variable, material, property, light kind or function.
     #[regex(r"[A-Za-z_][A-Za-z0-9_]*")]
     Ident(&'s str),
@@ -83,11 +78,8 @@ pub enum Token<'s> {
     #[regex(r"\.[0-9]+([eE][+-]?[0-9]+)?", |lex| parse_number(lex.slice()), priority = 10)]
     Number(f64),
     /// `(x, y, z)`: a parenthesised list of exactly three plain (no exponent), optionally signed
-    /// number literals, as one token (the common case in scene files: a third of the tokens of a
-    /// sphere). Only the parser's fast path keeps it whole; everywhere else [`Lexer`] hands out
-    /// the seven or so tokens it is made of, exactly as if it had not been fused.
-    #[regex(r"\([ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*,[ \t\r\n\f]*-?([0-9]+(\.[0-9]+)?|\.[0-9]+)[ \t\r\n\f]*\)", |lex| lex.slice(), priority = 20)]
-    Vector(&'s str),
+    /// number literals, as one token, on the parser's fast path only ([`super::fused`]).
+    Vector(Fused<'s>),
     /// `#rrggbb`, as 0..=255 components.
     #[regex(r"#[0-9a-fA-F]{6}", |lex| parse_hex(lex.slice()), priority = 10)]
     Hex([u8; 3]),
@@ -155,9 +147,8 @@ impl Token<'_> {
             Token::Invalid | Token::BadNumber | Token::BadHex => "an invalid value".to_string(),
             Token::Comment(_) => "a comment".to_string(),
             Token::Vector(_) => "`(`".to_string(),
-            Token::Key(name) => format!("the name `{name}`"),
-            Token::Field(text) | Token::FieldEnd(text) => {
-                format!("the name `{}`", field_parts(text).0)
+            Token::Key(f) | Token::Field(f) | Token::FieldEnd(f) => {
+                format!("the name `{}`", f.name())
             }
             other => format!("`{}`", other.text()),
         }
@@ -228,11 +219,8 @@ pub struct Lexer<'s> {
     held: Option<Spanned<'s>>,
     /// A `<` or `[` was read as `(`: its closing partner is read as `)` without a second report.
     bracket_open: bool,
-    /// Whether [`Token::Vector`] is handed out whole (the parser's fast path) or as its parts.
+    /// Whether fused tokens ([`super::fused`]) are handed out: the parser's fast path.
     fuse: bool,
-    /// The rest of a [`Token::Vector`] taken apart, each with the problem to report when it is
-    /// handed out (so diagnostics come in the same order as if it had never been fused).
-    parts: std::collections::VecDeque<(Spanned<'s>, Option<LexError>)>,
 }
 
 /// The diagnostics a lexer found, handed out as they occur.
@@ -247,12 +235,10 @@ impl<'s> Lexer<'s> {
             held: None,
             bracket_open: false,
             fuse: false,
-            parts: std::collections::VecDeque::new(),
         }
     }
 
-    /// Starts lexing `source`, handing out plain vector literals as one [`Token::Vector`]
-    /// (those whose numbers cannot overflow; the others are taken apart as usual).
+    /// Starts lexing `source`, handing out the fused tokens of [`super::fused`] where they are.
     pub fn fused(source: &'s str) -> Self {
         Lexer {
             fuse: true,
@@ -265,17 +251,20 @@ impl<'s> Lexer<'s> {
         if let Some(held) = self.held.take() {
             return Some(held);
         }
-        if let Some((part, problem)) = self.parts.pop_front() {
-            if let Some(problem) = problem {
-                report(problem);
-            }
-            return Some(part);
-        }
         loop {
+            // Fused tokens only where nothing is pending (a stray run is reported first).
+            if self.fuse
+                && self.stray.is_none()
+                && let Some((skip, token, len)) = super::fused::scan(self.inner.remainder())
+            {
+                let start = self.inner.span().end + skip;
+                self.inner.bump(skip + len);
+                return Some((start, token, start + len));
+            }
             let Some(result) = self.inner.next() else {
                 return self.flush_stray(report);
             };
-            let mut range = self.inner.span();
+            let range = self.inner.span();
             let Ok(token) = result else {
                 // Extend the run of stray characters.
                 match &mut self.stray {
@@ -298,45 +287,6 @@ impl<'s> Lexer<'s> {
                         report(problem);
                     }
                     token
-                }
-                Token::Key(text) => {
-                    let name = text[..text.len() - 1].trim_end_matches([' ', '\t']);
-                    let word = word(name);
-                    if self.fuse && matches!(word, Token::Ident(_) | Token::Material) {
-                        Token::Key(name)
-                    } else {
-                        let colon = range.end - 1;
-                        self.parts
-                            .push_back(((colon, Token::Colon, colon + 1), None));
-                        range = range.start..range.start + name.len();
-                        word
-                    }
-                }
-                Token::Field(text) | Token::FieldEnd(text) => {
-                    let (name, value) = field_parts(text);
-                    if self.fuse && field_fusable(name, &text[value.clone()]) {
-                        token
-                    } else {
-                        let colon = range.start + text[..value.start].rfind(':').unwrap_or(0);
-                        self.parts
-                            .push_back(((colon, Token::Colon, colon + 1), None));
-                        let at = range.start + value.start;
-                        self.value_parts(&text[value], at);
-                        let last = match token {
-                            Token::Field(_) => Token::Comma,
-                            _ => Token::RBrace,
-                        };
-                        let at = range.end - 1;
-                        self.parts.push_back(((at, last, at + 1), None));
-                        range = range.start..range.start + name.len();
-                        word(name)
-                    }
-                }
-                Token::Vector(text) if !self.fuse || !fusable(text) => {
-                    split_vector(text, range.start, &mut self.parts);
-                    let ((start, first, end), _) = self.parts.pop_front()?;
-                    range = start..end;
-                    first
                 }
                 Token::BadHex => {
                     let text = self.inner.slice();
@@ -409,31 +359,6 @@ impl<'s> Lexer<'s> {
         }
     }
 
-    /// The tokens of the value of a [`Token::Field`] taken apart, beginning at `start`.
-    fn value_parts(&mut self, value: &'s str, start: usize) {
-        match value.as_bytes().first() {
-            Some(b'(') if self.fuse && fusable(value) => self
-                .parts
-                .push_back(((start, Token::Vector(value), start + value.len()), None)),
-            Some(b'(') => split_vector(value, start, &mut self.parts),
-            Some(b'-' | b'.' | b'0'..=b'9') => {
-                let digits = value.trim_start_matches('-');
-                let at = start + value.len() - digits.len();
-                if at > start {
-                    self.parts
-                        .push_back(((start, Token::Minus, start + 1), None));
-                }
-                let range = at..at + digits.len();
-                let (token, problem) = number_token(parse_number(digits), &range);
-                self.parts
-                    .push_back(((range.start, token, range.end), problem));
-            }
-            _ => self
-                .parts
-                .push_back(((start, word(value), start + value.len()), None)),
-        }
-    }
-
     /// Reports the pending stray run. A lone `<`, `>`, `[` or `]` is probably a vector
     /// written in another language's syntax: it is read as a parenthesis after one report.
     fn flush_stray(&mut self, report: &mut dyn FnMut(LexError)) -> Option<Spanned<'s>> {
@@ -456,44 +381,8 @@ impl<'s> Lexer<'s> {
     }
 }
 
-/// A [`Token::Field`]'s or [`Token::FieldEnd`]'s name, and where its value is in it.
-#[inline]
-pub fn field_parts(text: &str) -> (&str, std::ops::Range<usize>) {
-    let bytes = text.as_bytes();
-    let mut i = 0;
-    while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
-        i += 1;
-    }
-    let name_len = i;
-    while i < bytes.len() && bytes[i] != b':' {
-        i += 1;
-    }
-    i += 1;
-    while i < bytes.len() && (bytes[i] == b' ' || bytes[i] == b'\t') {
-        i += 1;
-    }
-    let start = i.min(bytes.len());
-    // Back from the `,` or `}` over the whitespace before it.
-    let mut end = bytes.len().saturating_sub(1).max(start);
-    while end > start && (bytes[end - 1] == b' ' || bytes[end - 1] == b'\t') {
-        end -= 1;
-    }
-    (text.get(..name_len).unwrap_or_default(), start..end)
-}
-
-/// Whether `name: value,` may be handed out as one [`Token::Field`]: the name is a property
-/// name, the value not a keyword (`true`, `auto`), and a number certainly fits an `f64`.
-fn field_fusable(name: &str, value: &str) -> bool {
-    matches!(word(name), Token::Ident(_) | Token::Material)
-        && fusable(value)
-        && match value.as_bytes().first() {
-            Some(b'(' | b'-' | b'.' | b'0'..=b'9') => true,
-            _ => matches!(word(value), Token::Ident(_)),
-        }
-}
-
 /// The keyword or name token for a word.
-fn word(name: &str) -> Token<'_> {
+pub(crate) fn word(name: &str) -> Token<'_> {
     match name {
         "render" => Token::Render,
         "camera" => Token::Camera,
@@ -522,85 +411,6 @@ fn number_token<'s>(value: f64, range: &std::ops::Range<usize>) -> (Token<'s>, O
     }
 }
 
-/// Whether a [`Token::Vector`] may be handed out whole: its numbers certainly fit in an `f64`
-/// (they have no exponent, and not hundreds of digits), so lexing it apart would report nothing.
-fn fusable(text: &str) -> bool {
-    text.len() <= 256
-}
-
-/// The parts of a [`Token::Vector`] beginning at `start`: the tokens (and problems) the lexer
-/// gives for that text when vectors are not fused. Its regex admits only `(`, `,`, `)`, `-`,
-/// whitespace and number literals, so the parts can be told apart by their first byte.
-fn split_vector<'s>(
-    text: &'s str,
-    start: usize,
-    parts: &mut std::collections::VecDeque<(Spanned<'s>, Option<LexError>)>,
-) {
-    let bytes = text.as_bytes();
-    let mut i = 0;
-    while i < bytes.len() {
-        let single = match bytes[i] {
-            b'(' => Some(Token::LParen),
-            b')' => Some(Token::RParen),
-            b',' => Some(Token::Comma),
-            b'-' => Some(Token::Minus),
-            b' ' | b'\t' | b'\r' | b'\n' | b'\x0c' => {
-                i += 1;
-                continue;
-            }
-            _ => None,
-        };
-        if let Some(token) = single {
-            parts.push_back(((start + i, token, start + i + 1), None));
-            i += 1;
-            continue;
-        }
-        // A number runs to the next whitespace, `,` or `)`.
-        let end = bytes[i..]
-            .iter()
-            .position(|b| matches!(b, b' ' | b'\t' | b'\r' | b'\n' | b'\x0c' | b',' | b')'))
-            .map_or(bytes.len(), |n| i + n);
-        let range = start + i..start + end;
-        let (token, problem) = number_token(parse_number(&text[i..end]), &range);
-        parts.push_back(((range.start, token, range.end), problem));
-        i = end;
-    }
-}
-
-/// The numbers of a fused [`Token::Vector`] (which [`fusable`] admitted) with their spans, and
-/// the span of the `-` before each if it has one. `start` is where the token begins.
-pub fn vector_numbers(text: &str, start: usize) -> [(f64, Span, Option<Span>); 3] {
-    let bytes = text.as_bytes();
-    let at = |i: usize| bytes.get(i).copied().unwrap_or(b')');
-    let mut out = [(0.0, Span::default(), None); 3];
-    // After the `(`: three times whitespace, an optional `-`, digits, whitespace, `,` or `)`.
-    let mut i = 1;
-    for slot in &mut out {
-        while at(i).is_ascii_whitespace() {
-            i += 1;
-        }
-        let minus = (at(i) == b'-').then(|| {
-            i += 1;
-            Span::new(start + i - 1, start + i)
-        });
-        let begin = i;
-        while matches!(at(i), b'0'..=b'9' | b'.') {
-            i += 1;
-        }
-        let digits = text.get(begin..i).unwrap_or_default();
-        *slot = (
-            parse_number(digits),
-            Span::new(start + begin, start + i),
-            minus,
-        );
-        while !matches!(at(i), b',' | b')') {
-            i += 1;
-        }
-        i += 1;
-    }
-    out
-}
-
 fn line_comment<'s>(lex: &mut logos::Lexer<'s, Token<'s>>) -> bool {
     let rest = lex.remainder();
     lex.bump(rest.find('\n').unwrap_or(rest.len()));
@@ -624,7 +434,46 @@ fn block_comment<'s>(lex: &mut logos::Lexer<'s, Token<'s>>) -> bool {
 /// Parses the text of a [`Token::Number`].
 pub fn parse_number(text: &str) -> f64 {
     // The regex admits only forms that `f64::from_str` accepts (".5" included).
-    text.parse().unwrap_or(f64::NAN)
+    exact_decimal(text.as_bytes()).unwrap_or_else(|| text.parse().unwrap_or(f64::NAN))
+}
+
+/// Powers of ten that are exact in an `f64` (10^22 < 2^53 · 2^22, and 5^22 < 2^53).
+const EXACT_POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Clinger's fast path (W. D. Clinger, "How to Read Floating Point Numbers Accurately", PLDI
+/// 1990, §4; the first step of Eisel–Lemire and of `f64::from_str` too): `digits.fraction`
+/// with a significand below 2^53 and at most 22 fraction digits is `m / 10^k` for an exact
+/// `m` and an exact `10^k`, and one IEEE division of exact operands is correctly rounded, so
+/// the result is the one `from_str` gives. Scene files are full of such numbers (`0.5`,
+/// `-894.418253`), and this is a quarter of `from_str`'s cost on them, which re-validates the
+/// text the lexer already matched. Anything else (an exponent, more digits) is `None`.
+#[inline]
+fn exact_decimal(bytes: &[u8]) -> Option<f64> {
+    // 19 digits cannot overflow a u64 (10^19 − 1 < 2^64).
+    if bytes.is_empty() || bytes.len() > 20 {
+        return None;
+    }
+    let mut significand = 0u64;
+    let mut fraction_digits = 0usize;
+    let mut dot = false;
+    for &b in bytes {
+        match b {
+            b'0'..=b'9' => {
+                significand = significand * 10 + u64::from(b - b'0');
+                fraction_digits += usize::from(dot);
+            }
+            b'.' if !dot => dot = true,
+            _ => return None,
+        }
+    }
+    let digits = bytes.len() - usize::from(dot);
+    if digits == 0 || digits > 19 || significand > 1 << 53 {
+        return None;
+    }
+    Some(significand as f64 / *EXACT_POW10.get(fraction_digits)?)
 }
 
 /// Parses the text of a [`Token::Hex`] into 0..=255 components.
@@ -802,33 +651,39 @@ mod tests {
         );
         let mut tokens = Vec::new();
         while let Some((_, token, _)) = lexer.next_token(&mut |_| {}) {
-            tokens.push(token);
+            tokens.push(match token {
+                Token::Vector(f) => format!("vector {}", f.text),
+                Token::Key(f) => format!("key {}", f.name()),
+                Token::Field(f) => format!("field {}", f.text),
+                Token::FieldEnd(f) => format!("end {}", f.text),
+                other => format!("{other:?}"),
+            });
         }
         assert_eq!(
             tokens,
-            vec![
-                Token::Vector("(1, -2, .5)"),
-                Token::Key("center"),
-                Token::Sphere,
-                Token::Colon,
-                Token::Key("material"),
-                Token::LParen,
-                n(1.0),
-                Token::Comma,
-                n(2.0),
-                Token::RParen,
-                Token::Field("r: -2,"),
+            [
+                "vector (1, -2, .5)",
+                "key center",
+                "Sphere",
+                "Colon",
+                "key material",
+                "LParen",
+                "Number(1.0)",
+                "Comma",
+                "Number(2.0)",
+                "RParen",
+                "field r: -2,",
                 // Not followed by a comma: not fused.
-                Token::Key("m"),
-                Token::Ident("x"),
-                Token::Key("k"),
-                n(1000.0),
-                Token::Field("k: x ,"),
-                Token::Ident("f"),
-                Token::Colon,
-                Token::True,
-                Token::Comma,
-                Token::FieldEnd("m: y }"),
+                "key m",
+                "Ident(\"x\")",
+                "key k",
+                "Number(1000.0)",
+                "field k: x ,",
+                "Ident(\"f\")",
+                "Colon",
+                "True",
+                "Comma",
+                "end m: y }",
             ]
         );
     }
@@ -856,6 +711,37 @@ mod tests {
         assert_eq!(parse_number("1.5e3"), 1500.0);
         assert_eq!(parse_number(".25"), 0.25);
         assert_eq!(parse_number("7"), 7.0);
+        // Hand-checked values at the fast path's edges: 2^53 is exact, 2^53 + 1 rounds to even
+        // (the general path), 0.1 is the double nearest a tenth, 22 fraction digits are
+        // the most 10^k is exact for, and 23 leave the fast path.
+        assert_eq!(parse_number("9007199254740992"), 9007199254740992.0);
+        assert_eq!(parse_number("9007199254740993"), 9007199254740992.0);
+        assert_eq!(parse_number("0.1").to_bits(), 0x3FB999999999999A);
+        assert_eq!(parse_number(".0000000000000000000001"), 1e-22);
+        assert_eq!(parse_number(".00000000000000000000001"), 1e-23);
+        assert_eq!(parse_number("00000000000000000000000000.5"), 0.5);
+        assert_eq!(exact_decimal(b"12.5e3"), None);
+        assert_eq!(exact_decimal(b"."), None);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 2000, .. Default::default() })]
+        /// The fast path gives `f64::from_str`'s bits wherever it answers, on decimals of every
+        /// length around its limits.
+        #[test]
+        fn exact_decimals_agree_with_from_str(
+            int in "[0-9]{0,12}",
+            frac in proptest::option::of("[0-9]{0,12}"),
+        ) {
+            let text = match frac {
+                Some(f) => format!("{int}.{f}"),
+                None => int,
+            };
+            let expected: Result<f64, _> = text.parse();
+            if let Some(value) = exact_decimal(text.as_bytes()) {
+                proptest::prop_assert_eq!(value.to_bits(), expected.unwrap().to_bits(), "{}", text);
+            }
+        }
     }
 
     #[test]

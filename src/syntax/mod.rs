@@ -2,6 +2,7 @@
 //! could build and reports the rest as diagnostics.
 
 pub mod ast;
+pub mod fused;
 pub mod lexer;
 pub mod parser;
 

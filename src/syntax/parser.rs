@@ -18,9 +18,8 @@ use lalrpop_util::{ErrorRecovery, ParseError};
 use crate::diag::{Code, Diag, Diagnostics, did_you_mean};
 use crate::syntax::Span;
 use crate::syntax::ast::*;
-use crate::syntax::lexer::{
-    ITEM_KEYWORDS, Lexer, Spanned, Token, field_parts, parse_number, vector_numbers,
-};
+use crate::syntax::fused::Fused;
+use crate::syntax::lexer::{ITEM_KEYWORDS, Lexer, Spanned, Token, parse_number};
 
 lalrpop_util::lalrpop_mod!(
     #[allow(clippy::all, clippy::pedantic, unused, missing_docs)]
@@ -953,46 +952,49 @@ impl<'s> Ctx<'s> {
         self.node(ExprKind::Call(f, args), span, depth)
     }
 
-    /// The three elements of a fused `(x, y, z)` beginning at `start`: the nodes the grammar
-    /// builds for the same text lexed token by token.
-    pub fn vector_parts(&mut self, text: &'s str, start: usize) -> Vec<Expr<'s>> {
+    /// A fused token's number `text[a..b]` (its sign included), the token beginning at `start`:
+    /// the nodes the grammar builds for `-` and a number lexed apart.
+    fn fused_number(&mut self, text: &'s str, (a, b): (u8, u8), start: usize) -> Expr<'s> {
+        let (a, b) = (usize::from(a), usize::from(b));
+        let digits = a + usize::from(text.as_bytes().get(a) == Some(&b'-'));
+        let number = Expr::leaf(
+            ExprKind::Number(parse_number(text.get(digits..b).unwrap_or_default())),
+            Span::new(start + digits, start + b),
+        );
+        if digits > a {
+            self.neg(number, Span::new(start + a, start + b))
+        } else {
+            number
+        }
+    }
+
+    /// The three elements of a fused `(x, y, z)` (a vector token, or a field's value) whose
+    /// token begins at `start`: the nodes the grammar builds for the same text lexed token by
+    /// token.
+    pub fn vector_parts(&mut self, v: Fused<'s>, start: usize) -> Vec<Expr<'s>> {
         let mut parts = Vec::with_capacity(3);
-        for (value, span, minus) in vector_numbers(text, start) {
-            let number = Expr::leaf(ExprKind::Number(value), span);
-            parts.push(match minus {
-                Some(minus) => self.neg(number, minus.to(span)),
-                None => number,
-            });
+        for range in v.numbers {
+            parts.push(self.fused_number(v.text, range, start));
         }
         parts
     }
 
     /// A fused `name: value,` or `name: value }` beginning at `start`: the property the
     /// grammar builds for the same text lexed token by token.
-    pub fn field(&mut self, text: &'s str, start: usize) -> Property<'s> {
-        let (name, range) = field_parts(text);
-        let (at, end) = (start + range.start, start + range.end);
-        let value = &text[range];
-        let value = match value.as_bytes().first() {
+    pub fn field(&mut self, f: Fused<'s>, start: usize) -> Property<'s> {
+        let (at, end) = (
+            start + usize::from(f.value.0),
+            start + usize::from(f.value.1),
+        );
+        let value = match f.value_text().as_bytes().first() {
             Some(b'(') => {
-                let items = self.vector_parts(value, at);
+                let items = self.vector_parts(f, start);
                 self.tuple(items, Span::new(at, end))
             }
-            Some(b'-' | b'.' | b'0'..=b'9') => {
-                let digits = value.trim_start_matches('-');
-                let begin = end - digits.len();
-                let number = Expr::leaf(
-                    ExprKind::Number(parse_number(digits)),
-                    Span::new(begin, end),
-                );
-                if begin > at {
-                    self.neg(number, Span::new(at, end))
-                } else {
-                    number
-                }
-            }
-            _ => Expr::leaf(ExprKind::Name(value), Span::new(at, end)),
+            Some(b'-' | b'.' | b'0'..=b'9') => self.fused_number(f.text, f.numbers[0], start),
+            _ => Expr::leaf(ExprKind::Name(f.value_text()), Span::new(at, end)),
         };
+        let name = f.name();
         Property {
             name: Ident {
                 name,
