@@ -1,6 +1,7 @@
 //! The parser on every construct of the language, and its recovery from broken input.
 
 use rayq::diag::Code;
+use rayq::syntax::Span;
 use rayq::syntax::ast::{BinOp, BlockKind, ExprKind, Item, ItemKind};
 use rayq::syntax::parse;
 
@@ -69,7 +70,15 @@ fn precedence_and_associativity() {
     let ExprKind::Binary(BinOp::Mul, _, mul) = &div[0].kind else {
         panic!()
     };
-    assert!(matches!(&mul[1].kind, ExprKind::Neg(_)));
+    // A negative literal is one number node spanning its sign.
+    assert_eq!(mul[1].kind, ExprKind::Number(-4.0));
+    assert_eq!(mul[1].span, Span::new(20, 22));
+    // A negated name stays a negation.
+    let parsed = items("let y = -x;");
+    let ItemKind::Let { value, .. } = &parsed[0].kind else {
+        panic!()
+    };
+    assert!(matches!(&value.kind, ExprKind::Neg(_)));
 }
 
 #[test]

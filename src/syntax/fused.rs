@@ -56,44 +56,28 @@ impl<'s> Fused<'s> {
 /// A fused token found at the start of the text after whitespace: `(offset, token, length)`,
 /// the offset being where it begins (past the whitespace).
 pub fn scan(rest: &str) -> Option<(usize, Token<'_>, usize)> {
-    let bytes = rest.as_bytes();
-    let start = skip_whitespace(bytes);
-    let at = *bytes.get(start)?;
-    let mut numbers = [(0, 0); 3];
-    let (token, len) = if at == b'(' {
-        let end = vector(bytes, start, &mut numbers)?;
-        let len = end - start;
-        let text = rest.get(start..end)?;
+    let all = rest.as_bytes();
+    let start = skip_whitespace(all);
+    // Scanning only the first MAX_FUSED bytes, every offset fits a u8 and no token is longer.
+    let text = &rest[start..];
+    let window = &all[start..all.len().min(start + MAX_FUSED)];
+    let first = *window.first()?;
+    let (token, len) = if first == b'(' {
+        let mut numbers = [(0, 0); 3];
+        let end = vector(window, 0, &mut numbers)?;
         let fused = Fused {
-            text,
+            text: &text[..end],
             name_end: 0,
-            value: (0, offset(len)?),
-            numbers: relative(numbers, start)?,
+            value: (0, end as u8),
+            numbers,
         };
-        (Token::Vector(fused), len)
-    } else if is_name_start(at) {
-        field_or_key(rest, start)?
+        (Token::Vector(fused), end)
+    } else if is_name_start(first) {
+        field_or_key(text, window)?
     } else {
         return None;
     };
-    (len <= MAX_FUSED).then_some((start, token, len))
-}
-
-/// `at` as an offset into a fused token (`None` past [`MAX_FUSED`]).
-fn offset(at: usize) -> Option<u8> {
-    u8::try_from(at).ok()
-}
-
-/// Number ranges made relative to the token's start.
-fn relative(numbers: [(usize, usize); 3], start: usize) -> Option<[(u8, u8); 3]> {
-    let mut out = [(0, 0); 3];
-    for (o, (a, b)) in out.iter_mut().zip(numbers) {
-        *o = (
-            offset(a.saturating_sub(start))?,
-            offset(b.saturating_sub(start))?,
-        );
-    }
-    Some(out)
+    Some((start, token, len))
 }
 
 /// What `logos` skips between tokens: ASCII whitespace and U+FEFF.
@@ -108,36 +92,32 @@ fn skip_whitespace(bytes: &[u8]) -> usize {
     }
 }
 
-/// A field, or else a key, whose name begins at `start`.
-fn field_or_key(rest: &str, start: usize) -> Option<(Token<'_>, usize)> {
-    let bytes = rest.as_bytes();
-    let name_end = name(bytes, start);
-    let colon = skip(bytes, name_end, HWS);
-    if bytes.get(colon) != Some(&b':') {
+/// A field, or else a key, at the start of `text`, whose first [`MAX_FUSED`] bytes are `b`.
+/// Offsets below are into `b`, so they fit a `u8`.
+fn field_or_key<'s>(text: &'s str, b: &[u8]) -> Option<(Token<'s>, usize)> {
+    let name_end = name(b, 0);
+    let colon = skip(b, name_end, HWS);
+    if b.get(colon) != Some(&b':') {
         return None;
     }
-    let property = matches!(
-        word(&rest[start..name_end]),
-        Token::Ident(_) | Token::Material
-    );
-    let value = skip(bytes, colon + 1, HWS);
+    let property = matches!(word(&text[..name_end]), Token::Ident(_) | Token::Material);
+    let value = skip(b, colon + 1, HWS);
     let mut numbers = [(0, 0); 3];
-    if let Some((value_end, is_name)) = field_value(bytes, value, &mut numbers) {
-        let end = skip(bytes, value_end, HWS);
-        let last = bytes.get(end).copied();
+    if let Some((value_end, is_name)) = field_value(b, value, &mut numbers) {
+        let end = skip(b, value_end, HWS);
+        let last = b.get(end).copied();
         if matches!(last, Some(b',' | b'}')) {
-            let len = end + 1 - start;
             // A name value must not be a keyword (`true`, `auto`).
-            let plain_value = !is_name || matches!(word(&rest[value..value_end]), Token::Ident(_));
-            let fusable = property && len <= MAX_FUSED && plain_value;
-            if !fusable {
+            let plain_value = !is_name || matches!(word(&text[value..value_end]), Token::Ident(_));
+            if !(property && plain_value) {
                 return None;
             }
+            let len = end + 1;
             let fused = Fused {
-                text: &rest[start..end + 1],
-                name_end: offset(name_end - start)?,
-                value: (offset(value - start)?, offset(value_end - start)?),
-                numbers: relative(numbers, start)?,
+                text: &text[..len],
+                name_end: name_end as u8,
+                value: (value as u8, value_end as u8),
+                numbers,
             };
             return Some(match last {
                 Some(b',') => (Token::Field(fused), len),
@@ -146,38 +126,38 @@ fn field_or_key(rest: &str, start: usize) -> Option<(Token<'_>, usize)> {
         }
     }
     let key = Fused {
-        text: &rest[start..colon + 1],
-        name_end: offset(name_end - start)?,
+        text: &text[..colon + 1],
+        name_end: name_end as u8,
         value: (0, 0),
         numbers: [(0, 0); 3],
     };
-    property.then_some((Token::Key(key), colon + 1 - start))
+    property.then_some((Token::Key(key), colon + 1))
 }
 
 /// The end of a field's value beginning at `i` (a number, a name or a vector), and whether it
 /// is a name; the numbers' ranges go to `numbers`.
-fn field_value(bytes: &[u8], i: usize, numbers: &mut [(usize, usize); 3]) -> Option<(usize, bool)> {
-    let first = *bytes.get(i)?;
+fn field_value(b: &[u8], i: usize, numbers: &mut [(u8, u8); 3]) -> Option<(usize, bool)> {
+    let first = *b.get(i)?;
     if first == b'(' {
-        Some((vector(bytes, i, numbers)?, false))
+        Some((vector(b, i, numbers)?, false))
     } else if is_name_start(first) {
-        Some((name(bytes, i), true))
+        Some((name(b, i), true))
     } else {
-        let end = number(bytes, i)?;
-        numbers[0] = (i, end);
+        let end = number(b, i)?;
+        numbers[0] = (i as u8, end as u8);
         Some((end, false))
     }
 }
 
 /// The end of the vector beginning with the `(` at `i`; its numbers' ranges go to `numbers`.
-fn vector(bytes: &[u8], i: usize, numbers: &mut [(usize, usize); 3]) -> Option<usize> {
+fn vector(b: &[u8], i: usize, numbers: &mut [(u8, u8); 3]) -> Option<usize> {
     let mut i = i + 1;
-    for (k, close) in [b',', b',', b')'].into_iter().enumerate() {
-        let begin = skip(bytes, i, VWS);
-        i = number(bytes, begin)?;
-        numbers[k] = (begin, i);
-        i = skip(bytes, i, VWS);
-        if bytes.get(i) != Some(&close) {
+    for (slot, close) in numbers.iter_mut().zip([b',', b',', b')']) {
+        let begin = skip(b, i, VWS);
+        i = number(b, begin)?;
+        *slot = (begin as u8, i as u8);
+        i = skip(b, i, VWS);
+        if b.get(i) != Some(&close) {
             return None;
         }
         i += 1;
@@ -185,29 +165,25 @@ fn vector(bytes: &[u8], i: usize, numbers: &mut [(usize, usize); 3]) -> Option<u
     Some(i)
 }
 
-/// The end of the number beginning at `i`: `-?([0-9]+(\.[0-9]+)?|\.[0-9]+)`, not followed by
-/// another digit or a `.` and digit (which `logos` would read on into).
-fn number(bytes: &[u8], i: usize) -> Option<usize> {
-    let mut i = i + usize::from(bytes.get(i) == Some(&b'-'));
-    let int = digits(bytes, i);
-    let whole = int > i;
-    i = int;
-    if bytes.get(i) == Some(&b'.') {
-        let frac = digits(bytes, i + 1);
-        if frac > i + 1 {
-            i = frac;
-        } else if !whole {
-            return None;
-        }
-        // `1.` is the number `1` and a stray `.`: the field's shape ends at the `.` anyway.
+/// The end of the number beginning at `i`: `-?([0-9]+(\.[0-9]+)?|\.[0-9]+)`, running as far as
+/// `logos`'s number would (a `.` without a digit after it is not part of it).
+fn number(b: &[u8], mut i: usize) -> Option<usize> {
+    if i < b.len() && b[i] == b'-' {
+        i += 1;
+    }
+    let int = i;
+    i = digits(b, i);
+    let whole = i > int;
+    if i + 1 < b.len() && b[i] == b'.' && b[i + 1].is_ascii_digit() {
+        i = digits(b, i + 2);
     } else if !whole {
         return None;
     }
     Some(i)
 }
 
-fn digits(bytes: &[u8], mut i: usize) -> usize {
-    while bytes.get(i).is_some_and(u8::is_ascii_digit) {
+fn digits(b: &[u8], mut i: usize) -> usize {
+    while i < b.len() && b[i].is_ascii_digit() {
         i += 1;
     }
     i
@@ -230,8 +206,8 @@ fn is_name_start(b: u8) -> bool {
 }
 
 /// The end of the name beginning at `i` (whose first byte is a letter or `_`).
-fn name(bytes: &[u8], mut i: usize) -> usize {
-    while bytes.get(i).is_some_and(|&c| NAME[usize::from(c)]) {
+fn name(b: &[u8], mut i: usize) -> usize {
+    while i < b.len() && NAME[usize::from(b[i])] {
         i += 1;
     }
     i
@@ -252,11 +228,8 @@ const SPACE: [u8; 256] = {
     table
 };
 
-fn skip(bytes: &[u8], mut i: usize, set: u8) -> usize {
-    while bytes
-        .get(i)
-        .is_some_and(|&c| SPACE[usize::from(c)] & set != 0)
-    {
+fn skip(b: &[u8], mut i: usize, set: u8) -> usize {
+    while i < b.len() && SPACE[usize::from(b[i])] & set != 0 {
         i += 1;
     }
     i
@@ -373,14 +346,14 @@ mod tests {
                 "{text}"
             );
         }
-        // Too long to fuse: the field is refused whole, and so is the vector.
+        // Too long to fuse: the field is not found (a key is), and the vector is refused.
         let long = format!("k: {}.5,", "1".repeat(300));
-        assert_eq!(scanned(&long), None);
+        assert_eq!(scanned(&long).map(|s| (s.1, s.2)), Some(("key", "k:")));
         let long = format!("({}, 1, 1)", "1".repeat(300));
         assert_eq!(scanned(&long), None);
         let edge = format!("k: {},", "1".repeat(MAX_FUSED - 4));
         assert_eq!(scanned(&edge).map(|s| s.2.len()), Some(MAX_FUSED));
         let over = format!("k: {},", "1".repeat(MAX_FUSED - 3));
-        assert_eq!(scanned(&over), None);
+        assert_eq!(scanned(&over).map(|s| s.1), Some("key"));
     }
 }

@@ -927,8 +927,13 @@ impl<'s> Ctx<'s> {
         }
     }
 
-    /// `-e`
+    /// `-e`. Before a number (a literal, or a literal in parentheses) it makes a negative
+    /// number, one node instead of two: a third of a generated scene's numbers are negative, and
+    /// the boxed node was an allocation each. Evaluation and spans are the same either way.
     pub fn neg(&mut self, e: Expr<'s>, span: Span) -> Expr<'s> {
+        if let ExprKind::Number(x) = e.kind {
+            return Expr::leaf(ExprKind::Number(-x), span);
+        }
         let depth = e.depth;
         self.node(ExprKind::Neg(Box::new(e)), span, depth)
     }
