@@ -612,7 +612,7 @@ impl<'s> Splitter<'s> {
             // The parser's stack grows with every open `(`, `{` and prefix `-`; past these
             // limits the nested part is skipped (and reported), so no input can make it grow
             // without bound. The grammar's own depth limits are lower, so nothing valid is lost.
-            self.minus_run = if kind == Token::Minus {
+            self.minus_run = if matches!(kind, Token::Minus) {
                 self.minus_run + 1
             } else {
                 0
@@ -851,7 +851,7 @@ impl<'s> Ctx<'s> {
     pub fn block_item(
         &mut self,
         (kind, keyword): (BlockKind, Span),
-        props: Vec<Option<Property<'s>>>,
+        props: Props<'s>,
         span: Span,
     ) -> Item<'s> {
         Item {
@@ -866,7 +866,7 @@ impl<'s> Ctx<'s> {
         kind: BlockKind,
         keyword: Span,
         name: Ident<'s>,
-        props: Vec<Option<Property<'s>>>,
+        props: Props<'s>,
         span: Span,
     ) -> Item<'s> {
         let block = block(kind, keyword, props);
@@ -1316,16 +1316,44 @@ fn expected_words(expected: &[String]) -> String {
     }
 }
 
-// `filter_map(|p| p)`, not `flatten()`: it collects in place (`Option<Property>` is the size of
-// `Property`), where `flatten` allocates a second vector; 2.7% of the front end's instructions.
-#[allow(clippy::filter_map_identity)]
-fn block<'s>(kind: BlockKind, keyword: Span, props: Vec<Option<Property<'s>>>) -> Block<'s> {
-    let had_errors = props.iter().any(Option::is_none);
+/// A block's properties as the grammar collects them.
+pub struct Props<'s> {
+    /// The properties that parsed, in order.
+    pub list: Vec<Property<'s>>,
+    /// Whether one failed to parse (and was reported).
+    pub had_errors: bool,
+}
+
+impl<'s> Props<'s> {
+    /// Room for a typical block's properties, so that the vector does not grow.
+    pub fn new() -> Self {
+        Props {
+            list: Vec::with_capacity(4),
+            had_errors: false,
+        }
+    }
+
+    /// Adds a property, or notes one that failed to parse.
+    pub fn push(&mut self, property: Option<Property<'s>>) {
+        match property {
+            Some(p) => self.list.push(p),
+            None => self.had_errors = true,
+        }
+    }
+}
+
+impl Default for Props<'_> {
+    fn default() -> Self {
+        Props::new()
+    }
+}
+
+fn block<'s>(kind: BlockKind, keyword: Span, props: Props<'s>) -> Block<'s> {
     Block {
         kind,
         keyword,
-        properties: props.into_iter().filter_map(|p| p).collect(),
-        had_errors,
+        properties: props.list,
+        had_errors: props.had_errors,
     }
 }
 
