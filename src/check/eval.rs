@@ -83,7 +83,8 @@ impl<'s> Checker<'s> {
                 let value = self.binary(*op, (va, a.span), (vb, b.span), *op_span)?;
                 self.finite(value, expr.span)
             }
-            ExprKind::Call(func, args) => {
+            ExprKind::Call(call) => {
+                let (func, args) = &**call;
                 let mut values = Vec::with_capacity(args.len());
                 let mut ok = true;
                 for arg in args {

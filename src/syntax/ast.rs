@@ -133,6 +133,9 @@ pub struct Expr<'s> {
     pub depth: u16,
 }
 
+// The parser's stack holds expressions by value: keep them small (see `ExprKind::Call`).
+const _: () = assert!(size_of::<Expr<'static>>() <= 48);
+
 /// Expressions nested deeper than this are replaced by an error node, so that no later pass
 /// recurses without bound. Picked well above any hand-written scene.
 pub const MAX_EXPR_DEPTH: u16 = 128;
@@ -159,8 +162,9 @@ pub enum ExprKind<'s> {
     Neg(Box<Expr<'s>>),
     /// `a + b` and friends, with the operator's span.
     Binary(BinOp, Span, Box<[Expr<'s>; 2]>),
-    /// `f(a, b)`
-    Call(Ident<'s>, Vec<Expr<'s>>),
+    /// `f(a, b)`. Boxed so that an expression is 48 bytes, not 72: the parser moves nodes by
+    /// value on its stack, and calls are rare in scene files.
+    Call(Box<(Ident<'s>, Vec<Expr<'s>>)>),
     /// Did not parse; already reported.
     Error,
 }

@@ -954,7 +954,7 @@ impl<'s> Ctx<'s> {
     /// `f(args)`
     pub fn call(&mut self, f: Ident<'s>, args: Vec<Expr<'s>>, span: Span) -> Expr<'s> {
         let depth = args.iter().map(|a| a.depth).max().unwrap_or(0);
-        self.node(ExprKind::Call(f, args), span, depth)
+        self.node(ExprKind::Call(Box::new((f, args))), span, depth)
     }
 
     /// A fused token's number `text[a..b]` (its sign included), the token beginning at `start`:
