@@ -457,19 +457,29 @@ fn exact_decimal(bytes: &[u8]) -> Option<f64> {
         return None;
     }
     let mut significand = 0u64;
-    let mut fraction_digits = 0usize;
-    let mut dot = false;
-    for &b in bytes {
-        match b {
-            b'0'..=b'9' => {
-                significand = significand * 10 + u64::from(b - b'0');
-                fraction_digits += usize::from(dot);
-            }
-            b'.' if !dot => dot = true,
-            _ => return None,
-        }
+    let mut i = 0;
+    while i < bytes.len() && bytes[i].is_ascii_digit() {
+        significand = significand * 10 + u64::from(bytes[i] - b'0');
+        i += 1;
     }
-    let digits = bytes.len() - usize::from(dot);
+    let whole_digits = i;
+    let mut fraction_digits = 0;
+    if i < bytes.len() {
+        if bytes[i] != b'.' {
+            return None;
+        }
+        i += 1;
+        let fraction = i;
+        while i < bytes.len() && bytes[i].is_ascii_digit() {
+            significand = significand * 10 + u64::from(bytes[i] - b'0');
+            i += 1;
+        }
+        if i < bytes.len() {
+            return None;
+        }
+        fraction_digits = i - fraction;
+    }
+    let digits = whole_digits + fraction_digits;
     if digits == 0 || digits > 19 || significand > 1 << 53 {
         return None;
     }
