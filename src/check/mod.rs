@@ -158,6 +158,13 @@ struct Fields {
 }
 
 impl Fields {
+    fn new(schema: &'static [Prop]) -> Self {
+        Fields {
+            slots: [None; MAX_PROPS],
+            schema,
+        }
+    }
+
     fn get(&self, name: &str) -> Option<Field> {
         self.slots
             .get(schema::slot(self.schema, name))
@@ -612,10 +619,14 @@ impl<'s> Checker<'s> {
     /// Evaluates a block's properties against its schema: unknown, duplicate, mistyped and
     /// out-of-range properties are reported; required ones are checked for.
     fn fields(&mut self, block: &Block<'s>, schema: &'static [Prop], what: &str) -> Option<Fields> {
-        let mut fields = Fields {
-            slots: [None; MAX_PROPS],
-            schema,
-        };
+        let mut fields = Fields::new(schema);
+        self.fields_into(block, &mut fields, what).then_some(fields)
+    }
+
+    /// [`Checker::fields`] into `fields` (made for the schema), true if it all checked: for the
+    /// hot path, where returning the 600-byte table by value was a copy per block.
+    fn fields_into(&mut self, block: &Block<'s>, fields: &mut Fields, what: &str) -> bool {
+        let schema = fields.schema;
         let mut ok = !block.had_errors;
         for property in &block.properties {
             let name = property.name;
@@ -701,10 +712,10 @@ impl<'s> Checker<'s> {
                     )
                     .with_help(format!("add {example}")),
                 );
-                return None;
+                return false;
             }
         }
-        ok.then_some(fields)
+        ok
     }
 
     fn unknown_property_help(&self, name: &str, schema: &[Prop], kind: BlockKind) -> String {
@@ -1113,9 +1124,10 @@ impl<'s> Checker<'s> {
     }
 
     fn sphere(&mut self, block: &Block<'s>) {
-        let Some(f) = self.fields(block, schema::SPHERE, "`sphere`") else {
+        let mut f = Fields::new(schema::SPHERE);
+        if !self.fields_into(block, &mut f, "`sphere`") {
             return;
-        };
+        }
         let (Some(center), Some(radius)) = (f.vector("center"), f.number("radius")) else {
             return;
         };
@@ -1271,20 +1283,12 @@ impl<'s> Checker<'s> {
                     .with_help("add a light: `light point { position: (10, 10, -10) }`"),
             );
         }
-        match self.out.camera.clone() {
-            None if has_objects => {
-                self.error(
-                    Diag::warning(Code::NoCamera, "the scene has no camera")
-                        .with_label(
-                            first,
-                            "the default camera is used: eye (0, 0, -10), looking at the origin",
-                        )
-                        .with_help("add one: `camera { eye: (0, 2, -8), look_at: (0, 1, 0) }`"),
-                );
-            }
-            Some((camera, camera_span)) => self.inside_warnings(camera.eye, camera_span),
-            None => {}
-        }
+        // The eye and every positional light, tested against the spheres in one pass.
+        let eye = self
+            .out
+            .camera
+            .as_ref()
+            .map(|(camera, span)| (camera.eye, *span));
         let lights: Vec<(DVec3, Span)> = self
             .out
             .lights
@@ -1296,8 +1300,33 @@ impl<'s> Checker<'s> {
                 LightKind::Directional { .. } => None,
             })
             .collect();
-        for (position, span) in lights {
-            if let Some(sphere) = self.opaque_sphere_containing(position) {
+        let points: Vec<DVec3> = eye.iter().chain(&lights).map(|(p, _)| *p).collect();
+        let mut inside = self.opaque_spheres_containing(&points).into_iter();
+        match eye {
+            None if has_objects => {
+                self.error(
+                    Diag::warning(Code::NoCamera, "the scene has no camera")
+                        .with_label(
+                            first,
+                            "the default camera is used: eye (0, 0, -10), looking at the origin",
+                        )
+                        .with_help("add one: `camera { eye: (0, 2, -8), look_at: (0, 1, 0) }`"),
+                );
+            }
+            Some((eye, camera_span)) => {
+                if let Some(sphere) = inside.next().flatten() {
+                    self.error(
+                        Diag::warning(Code::EyeInsideObject, "the eye is inside an opaque sphere")
+                            .with_label(camera_span, format!("the eye is at {}", fmt_vec(eye)))
+                            .with_label(sphere, "inside this sphere")
+                            .with_help("the image will show only the inside of the sphere"),
+                    );
+                }
+            }
+            None => {}
+        }
+        for ((position, span), sphere) in lights.into_iter().zip(inside) {
+            if let Some(sphere) = sphere {
                 self.error(
                     Diag::warning(
                         Code::LightInsideObject,
@@ -1311,33 +1340,33 @@ impl<'s> Checker<'s> {
         }
     }
 
-    fn inside_warnings(&mut self, eye: DVec3, camera_span: Span) {
-        if let Some(sphere) = self.opaque_sphere_containing(eye) {
-            self.error(
-                Diag::warning(Code::EyeInsideObject, "the eye is inside an opaque sphere")
-                    .with_label(camera_span, format!("the eye is at {}", fmt_vec(eye)))
-                    .with_label(sphere, "inside this sphere")
-                    .with_help("the image will show only the inside of the sphere"),
-            );
+    /// For each point, the first opaque sphere that contains it: one pass over the spheres
+    /// for all the points (a pass each was a tenth of checking a 100,000-sphere file).
+    fn opaque_spheres_containing(&self, points: &[DVec3]) -> Vec<Option<Span>> {
+        let mut found = vec![None; points.len()];
+        let mut left = points.len();
+        for (s, &span) in self.out.spheres.iter().zip(&self.out.sphere_spans) {
+            if left == 0 {
+                break;
+            }
+            let opaque = match s
+                .material
+                .and_then(|id| self.out.names[id as usize].material)
+            {
+                Some(index) => self.out.materials[index as usize].material.transparency == 0.0,
+                None => true,
+            };
+            if !opaque {
+                continue;
+            }
+            for (p, f) in points.iter().zip(&mut found) {
+                if f.is_none() && (*p - s.center).length() < s.radius {
+                    *f = Some(span);
+                    left -= 1;
+                }
+            }
         }
-    }
-
-    fn opaque_sphere_containing(&self, p: DVec3) -> Option<Span> {
-        self.out
-            .spheres
-            .iter()
-            .zip(&self.out.sphere_spans)
-            .find(|(s, _)| {
-                let opaque = match s
-                    .material
-                    .and_then(|id| self.out.names[id as usize].material)
-                {
-                    Some(index) => self.out.materials[index as usize].material.transparency == 0.0,
-                    None => true,
-                };
-                opaque && (p - s.center).length() < s.radius
-            })
-            .map(|(_, &span)| span)
+        found
     }
 }
 
