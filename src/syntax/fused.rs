@@ -13,6 +13,7 @@
 //! - [`Token::Field`]: `name hws : hws value hws ,`, the value a number, a name or a vector;
 //! - [`Token::FieldEnd`]: the same ending in `}`, a block's last property;
 //! - [`Token::Key`]: `name hws :`, where no field follows;
+//! - [`Token::Open`]: `keyword vws {` for `render`, `camera`, `sphere` and `plane`;
 //! - [`Token::Vector`]: `( vws number vws , vws number vws , vws number vws )`.
 //!
 //! A field or key is fused only where the name is a property name (not a keyword other than
@@ -98,7 +99,7 @@ fn field_or_key<'s>(text: &'s str, b: &[u8]) -> Option<(Token<'s>, usize)> {
     let name_end = name(b, 0);
     let colon = skip(b, name_end, HWS);
     if b.get(colon) != Some(&b':') {
-        return None;
+        return open(text, b, name_end);
     }
     let property = matches!(word(&text[..name_end]), Token::Ident(_) | Token::Material);
     let value = skip(b, colon + 1, HWS);
@@ -132,6 +133,29 @@ fn field_or_key<'s>(text: &'s str, b: &[u8]) -> Option<(Token<'s>, usize)> {
         numbers: [(0, 0); 3],
     };
     property.then_some((Token::Key(key), colon + 1))
+}
+
+/// `keyword {` for the four blocks whose keyword the `{` follows directly, the name (and so
+/// the keyword) ending at `name_end`.
+fn open<'s>(text: &'s str, b: &[u8], name_end: usize) -> Option<(Token<'s>, usize)> {
+    if !matches!(
+        word(&text[..name_end]),
+        Token::Render | Token::Camera | Token::Sphere | Token::Plane
+    ) {
+        return None;
+    }
+    let brace = skip(b, name_end, VWS);
+    if b.get(brace) != Some(&b'{') {
+        return None;
+    }
+    let len = brace + 1;
+    let fused = Fused {
+        text: &text[..len],
+        name_end: name_end as u8,
+        value: (0, 0),
+        numbers: [(0, 0); 3],
+    };
+    Some((Token::Open(fused), len))
 }
 
 /// The end of a field's value beginning at `i` (a number, a name or a vector), and whether it
@@ -249,6 +273,7 @@ mod tests {
             Token::FieldEnd(f) => ("end", f),
             Token::Key(f) => ("key", f),
             Token::Vector(f) => ("vector", f),
+            Token::Open(f) => ("open", f),
             other => panic!("{other:?}"),
         };
         assert_eq!(fused.text.len(), len);
@@ -308,6 +333,14 @@ mod tests {
             ))
         );
         assert_eq!(
+            scanned("\nsphere \n {"),
+            Some((1, "open", "sphere \n {", "sphere", "", vec![]))
+        );
+        assert_eq!(
+            scanned("plane{"),
+            Some((0, "open", "plane{", "plane", "", vec![]))
+        );
+        assert_eq!(
             scanned("\u{FEFF}x: 1,"),
             Some((3, "field", "x: 1,", "x", "1", vec!["1"]))
         );
@@ -316,8 +349,9 @@ mod tests {
     #[test]
     fn what_is_left_to_logos() {
         for text in [
-            "sphere {",
             "material glass {",
+            "spheres {",
+            "sphere (",
             "sphere: 1,",
             "f: true,",
             "f: auto }",

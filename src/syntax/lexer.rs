@@ -77,6 +77,10 @@ pub enum Token<'s> {
     #[regex(r"[0-9]+(\.[0-9]+)?([eE][+-]?[0-9]+)?", |lex| parse_number(lex.slice()), priority = 10)]
     #[regex(r"\.[0-9]+([eE][+-]?[0-9]+)?", |lex| parse_number(lex.slice()), priority = 10)]
     Number(f64),
+    /// `sphere {` (and `render`, `camera`, `plane`): a block's keyword and its `{` as one
+    /// token, on the parser's fast path only ([`super::fused`]). The splitter reads it as the
+    /// keyword that begins an item and as that `{`.
+    Open(Fused<'s>),
     /// `(x, y, z)`: a parenthesised list of exactly three plain (no exponent), optionally signed
     /// number literals, as one token, on the parser's fast path only ([`super::fused`]).
     Vector(Fused<'s>),
@@ -150,6 +154,7 @@ impl Token<'_> {
             Token::Key(f) | Token::Field(f) | Token::FieldEnd(f) => {
                 format!("the name `{}`", f.name())
             }
+            Token::Open(f) => format!("`{}`", f.name()),
             other => format!("`{}`", other.text()),
         }
     }
@@ -198,6 +203,7 @@ impl Token<'_> {
                 | Token::Sphere
                 | Token::Let
                 | Token::For
+                | Token::Open(_)
         )
     }
 }

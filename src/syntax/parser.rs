@@ -642,7 +642,7 @@ impl<'s> Splitter<'s> {
                 _ => {}
             }
             match kind {
-                Token::LBrace => {
+                Token::LBrace | Token::Open(_) => {
                     let braces = if std::mem::take(&mut self.for_header) {
                         Braces::Items
                     } else {
@@ -674,7 +674,7 @@ impl<'s> Splitter<'s> {
         let mut end = open.2;
         while let Some((_, kind, token_end)) = self.peek(0) {
             let closes = match kind {
-                Token::LParen | Token::LBrace => {
+                Token::LParen | Token::LBrace | Token::Open(_) => {
                     depth += 1;
                     false
                 }
@@ -858,6 +858,24 @@ impl<'s> Ctx<'s> {
             kind: ItemKind::Block(block(kind, keyword, props)),
             span,
         }
+    }
+
+    /// A block item whose keyword and `{` were lexed as one token beginning at `start`.
+    pub fn open_item(
+        &mut self,
+        open: Fused<'s>,
+        start: usize,
+        props: Props<'s>,
+        span: Span,
+    ) -> Item<'s> {
+        let kind = match open.name() {
+            "render" => BlockKind::Render,
+            "camera" => BlockKind::Camera,
+            "plane" => BlockKind::Plane,
+            _ => BlockKind::Sphere,
+        };
+        let keyword = Span::new(start, start + open.name().len());
+        self.block_item((kind, keyword), props, span)
     }
 
     /// `material NAME { ... }` and `light KIND { ... }`: a keyword, a name, a block.
