@@ -2,7 +2,7 @@
 //! `cargo run --release --example frontend_phases -- FILE [lex|parse|compile] [RUNS]`
 //!
 //! With a phase, runs only that phase (for `valgrind --tool=callgrind`); `lex` uses the lexer
-//! as the parser's fast path does (vector literals fused). `RAYON_NUM_THREADS=1` keeps the
+//! as the parser's fast path does (with its fused tokens). `RAYON_NUM_THREADS=1` keeps the
 //! parse on one thread.
 
 use std::time::Instant;

@@ -20,7 +20,7 @@ use super::bvh::TraversalStack;
 use super::film::{Film, TileSums};
 use super::media::MediaStack;
 use super::optics::{reflect, refract};
-use super::prepared::{PreparedScene, Shadow};
+use super::prepared::{NO_OBJECT, PreparedScene, Shadow};
 use super::queue::RingQueue;
 use super::spawn::{SHADOW_T_FACTOR, spawn_origin};
 use super::sphere::SurfacePoint;
@@ -55,6 +55,8 @@ struct LightRay {
     t_max: f32,
     /// Largest component of the object ray's weight, for the transmission cutoff.
     w_max: f32,
+    /// The object the ray leaves and cannot cross again (or `NO_OBJECT`).
+    leaving: u32,
     /// `w · att · spot · (diffuse + specular)`, evaluated at the hit.
     contribution: Vec3,
     pixel: u32,
@@ -328,7 +330,15 @@ impl<'a> Worker<'a> {
         // that side).
         let outside = spawn_origin(scene.spawn, sp.p, sp.error, n_f, n_f);
         if scene.lighting {
-            self.shade(&ray, &sp, outside, n_f, m);
+            // A light ray leaves on the side n_f faces. A plane is never crossed again from
+            // there, nor a sphere left outwards (both are convex); a sphere left inwards is.
+            let is_plane = hit.object as usize >= scene.spheres.len();
+            let leaving = if is_plane || entering {
+                hit.object
+            } else {
+                NO_OBJECT
+            };
+            self.shade(&ray, &sp, outside, n_f, m, leaving);
         } else {
             self.sums.add(ray.pixel, ray.w * m.diffuse);
         }
@@ -380,6 +390,7 @@ impl<'a> Worker<'a> {
         outside: Vec3,
         n_f: Vec3,
         m: &super::prepared::PreparedMaterial,
+        leaving: u32,
     ) {
         let scene = self.scene;
         let v = -ray.d;
@@ -420,6 +431,7 @@ impl<'a> Worker<'a> {
                 d: ls.l,
                 t_max: ls.distance * SHADOW_T_FACTOR,
                 w_max,
+                leaving,
                 contribution,
                 pixel: ray.pixel,
             });
@@ -482,7 +494,7 @@ impl<'a> Worker<'a> {
         // In place, in queue order: each ray is read where it lies rather than moved out first.
         self.lights.drain_each(|ray| {
             traced += 1;
-            match scene.transmittance_with(ray.o, ray.d, ray.t_max, ray.w_max, stack) {
+            match scene.transmittance_with(ray.o, ray.d, ray.t_max, ray.w_max, ray.leaving, stack) {
                 Shadow::Clear(t) => sums.add(ray.pixel, t * ray.contribution),
                 Shadow::Blocked => stats.blocked += 1,
             }

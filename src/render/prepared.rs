@@ -409,10 +409,19 @@ impl PreparedScene {
     /// transmission by its transparency once; an opaque object, or `T · w_max < cutoff` after a
     /// crossing, blocks it.
     pub fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32, w_max: f32) -> Shadow {
-        self.transmittance_with(o, d, t_max, w_max, &mut TraversalStack::default())
+        self.transmittance_with(
+            o,
+            d,
+            t_max,
+            w_max,
+            NO_OBJECT,
+            &mut TraversalStack::default(),
+        )
     }
 
-    /// [`PreparedScene::transmittance`] with a caller-kept traversal stack.
+    /// [`PreparedScene::transmittance`] with a caller-kept traversal stack, not testing the
+    /// object `leaving` (or [`NO_OBJECT`]): one the ray leaves on the side it cannot cross back
+    /// through, which the caller knows from convexity (a plane, or a sphere left outwards).
     #[inline]
     pub fn transmittance_with(
         &self,
@@ -420,6 +429,7 @@ impl PreparedScene {
         d: Vec3,
         t_max: f32,
         w_max: f32,
+        leaving: u32,
         stack: &mut TraversalStack,
     ) -> Shadow {
         if !finite_ray(o, d) {
@@ -435,8 +445,10 @@ impl PreparedScene {
             t *= transparency;
             !(t * w_max < self.cutoff)
         };
-        for p in &self.planes {
-            if plane::crosses(o64, d64, p.normal.as_dvec3(), p.offset.into(), limit)
+        let ns = self.spheres.len();
+        for (j, p) in self.planes.iter().enumerate() {
+            if (ns + j) as u32 != leaving
+                && plane::crosses(o64, d64, p.normal.as_dvec3(), p.offset.into(), limit)
                 && !cross(self.materials[p.material as usize].transparency)
             {
                 return Shadow::Blocked;
@@ -450,6 +462,9 @@ impl PreparedScene {
         self.bvh
             .traverse_any_order(&ray, t_max, stack, |first, count| {
                 for i in s.candidates(&group_ray, first, count) {
+                    if i as u32 == leaving {
+                        continue;
+                    }
                     let (c, r) = s.center_radius(i);
                     if sphere::crosses(o64, d64, c, r, limit)
                         && !cross(self.materials[s.material[i] as usize].transparency)
@@ -467,6 +482,9 @@ impl PreparedScene {
         }
     }
 }
+
+/// No object: see [`PreparedScene::transmittance_with`].
+pub const NO_OBJECT: u32 = u32::MAX;
 
 /// Whether every component of the ray is finite: `x · 0` is 0 for a finite `x` and NaN for an
 /// infinite or NaN one, so the sum of the products is 0 exactly when all are finite (fewer
