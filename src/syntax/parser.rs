@@ -359,10 +359,9 @@ const RECENT: usize = 8;
 /// that a chunk's syntax trees stay a few tens of kilobytes. (Some diagnostics are given once
 /// per chunk: changing it changes them.)
 const ITEMS_PER_CHUNK: u32 = 64;
-/// The same on the fast path, which words no diagnostics: enough that the parser's own set-up
-/// is amortised, few enough that a chunk's trees, freed together once checked, mostly go back
-/// to the allocator's per-thread cache (64 costs 3% more instructions, in malloc and free).
-const FAST_ITEMS_PER_CHUNK: u32 = 8;
+/// The same on the fast path, which words no diagnostics. With mimalloc, 64 runs 2% fewer
+/// instructions than 8 (which suited glibc's per-thread cache better).
+const FAST_ITEMS_PER_CHUNK: u32 = 64;
 
 /// Open parentheses allowed in one item (the grammar's expression depth limit is lower).
 const MAX_PARENS: u32 = 256;
