@@ -14,6 +14,8 @@
 //! - [`Token::FieldEnd`]: the same ending in `}`, a block's last property;
 //! - [`Token::Key`]: `name hws :`, where no field follows;
 //! - [`Token::Open`]: `keyword vws {` for `render`, `camera`, `sphere` and `plane`;
+//! - [`Token::Fields`]: two to eight fields separated by `vws`, the last a block's last, as one
+//!   token (its fields queued in [`Runs`]);
 //! - [`Token::Vector`]: `( vws number vws , vws number vws , vws number vws )`.
 //!
 //! A field or key is fused only where the name is a property name (not a keyword other than
@@ -42,6 +44,24 @@ pub struct Fused<'s> {
     pub numbers: [(u8, u8); 3],
 }
 
+/// A block's last properties, two or more fused fields and the closing `}` ([`Token::Fields`]).
+/// The fields themselves go, in order, to the lexer's [`Runs`] queue, which the grammar empties
+/// as it builds them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Run<'s> {
+    /// From the first field's name to the `}`.
+    pub text: &'s str,
+    /// How many fields it holds.
+    pub count: u8,
+}
+
+/// The fields of [`Token::Fields`] tokens not yet built, each with its offset in its run: the
+/// lexer appends, the grammar takes from the front, both in token order.
+pub type Runs<'s> = std::rc::Rc<std::cell::RefCell<std::collections::VecDeque<(u8, Fused<'s>)>>>;
+
+/// The most fields one run holds (a longer run ends in its last 8 as a run of its own).
+const MAX_RUN: usize = 8;
+
 impl<'s> Fused<'s> {
     /// A field's or key's name.
     pub fn name(&self) -> &'s str {
@@ -56,7 +76,7 @@ impl<'s> Fused<'s> {
 
 /// A fused token found at the start of the text after whitespace: `(offset, token, length)`,
 /// the offset being where it begins (past the whitespace).
-pub fn scan(rest: &str) -> Option<(usize, Token<'_>, usize)> {
+pub fn scan<'s>(rest: &'s str, runs: &Runs<'s>) -> Option<(usize, Token<'s>, usize)> {
     let all = rest.as_bytes();
     let start = skip_whitespace(all);
     // Scanning only the first MAX_FUSED bytes, every offset fits a u8 and no token is longer.
@@ -74,11 +94,51 @@ pub fn scan(rest: &str) -> Option<(usize, Token<'_>, usize)> {
         };
         (Token::Vector(fused), end)
     } else if is_name_start(first) {
-        field_or_key(text, window)?
+        match field_or_key(text, window)? {
+            (Token::Field(f), len) => run(text, window, f, len, runs),
+            other => other,
+        }
     } else {
         return None;
     };
     Some((start, token, len))
+}
+
+/// Fields after the field `first` (of length `len`) at the start of `text`, up to the one that
+/// ends the block: a [`Token::Fields`] whose fields go to `runs`, or else `first` alone.
+fn run<'s>(
+    text: &'s str,
+    b: &[u8],
+    first: Fused<'s>,
+    len: usize,
+    runs: &Runs<'s>,
+) -> (Token<'s>, usize) {
+    let mut fields = [(0u8, first); MAX_RUN];
+    let mut count = 1;
+    let mut at = len;
+    while count < MAX_RUN {
+        let next = skip(b, at, VWS);
+        match field_or_key(&text[next..], &b[next..]) {
+            Some((Token::Field(f), n)) => {
+                fields[count] = (next as u8, f);
+                count += 1;
+                at = next + n;
+            }
+            Some((Token::FieldEnd(f), n)) => {
+                fields[count] = (next as u8, f);
+                count += 1;
+                let end = next + n;
+                runs.borrow_mut().extend(fields[..count].iter().copied());
+                let run = Run {
+                    text: &text[..end],
+                    count: count as u8,
+                };
+                return (Token::Fields(run), end);
+            }
+            _ => break,
+        }
+    }
+    (Token::Field(first), len)
 }
 
 /// What `logos` skips between tokens: ASCII whitespace and U+FEFF.
@@ -267,13 +327,15 @@ mod tests {
     type Scanned<'a> = (usize, &'static str, &'a str, &'a str, &'a str, Vec<&'a str>);
 
     fn scanned(text: &str) -> Option<Scanned<'_>> {
-        let (at, token, len) = scan(text)?;
+        let runs = Runs::default();
+        let (at, token, len) = scan(text, &runs)?;
         let (kind, fused) = match token {
             Token::Field(f) => ("field", f),
             Token::FieldEnd(f) => ("end", f),
             Token::Key(f) => ("key", f),
             Token::Vector(f) => ("vector", f),
             Token::Open(f) => ("open", f),
+            Token::Fields(r) => return Some((at, "fields", r.text, "", "", vec![])),
             other => panic!("{other:?}"),
         };
         assert_eq!(fused.text.len(), len);
@@ -344,6 +406,43 @@ mod tests {
             scanned("\u{FEFF}x: 1,"),
             Some((3, "field", "x: 1,", "x", "1", vec!["1"]))
         );
+    }
+
+    #[test]
+    fn runs_of_fields() {
+        let runs = Runs::default();
+        let text = " center: (1, 2, 3),\n  radius: 2,\tmaterial: m }";
+        let (at, token, len) = scan(text, &runs).unwrap();
+        assert_eq!(at, 1);
+        let Token::Fields(run) = token else {
+            panic!("{token:?}")
+        };
+        assert_eq!((run.text, run.count, len), (&text[1..], 3, text.len() - 1));
+        let queued: Vec<(u8, &str)> = runs.borrow().iter().map(|(o, f)| (*o, f.text)).collect();
+        // Offsets from the run's start, where each field's text is found in it.
+        let at = |field: &str| text[1..].find(field).unwrap() as u8;
+        assert_eq!(
+            queued,
+            [
+                (0, "center: (1, 2, 3),"),
+                (at("radius"), "radius: 2,"),
+                (at("material"), "material: m }")
+            ]
+        );
+        // A run broken by anything else is only its first field.
+        let runs = Runs::default();
+        for text in [
+            "a: 1, b: f(2) }",
+            "a: 1, b: 2, // c\n }",
+            "a: 1, b: 2, c: 3",
+        ] {
+            let (_, token, _) = scan(text, &runs).unwrap();
+            assert!(
+                matches!(token, Token::Field(f) if f.text == "a: 1,"),
+                "{text}"
+            );
+        }
+        assert!(runs.borrow().is_empty());
     }
 
     #[test]

@@ -9,7 +9,7 @@ use logos::Logos;
 
 use crate::diag::{Code, Diag};
 use crate::syntax::Span;
-use crate::syntax::fused::Fused;
+use crate::syntax::fused::{Fused, Run, Runs};
 
 /// A `#rrggbb` colour as 0..=255 components.
 pub type Rgb8 = [u8; 3];
@@ -77,6 +77,10 @@ pub enum Token<'s> {
     #[regex(r"[0-9]+(\.[0-9]+)?([eE][+-]?[0-9]+)?", |lex| parse_number(lex.slice()), priority = 10)]
     #[regex(r"\.[0-9]+([eE][+-]?[0-9]+)?", |lex| parse_number(lex.slice()), priority = 10)]
     Number(f64),
+    /// A block's last two to eight properties and its `}` as one token, on the parser's fast
+    /// path only ([`super::fused`]); its fields wait in the lexer's [`super::fused::Runs`].
+    /// The splitter reads it as that `}`.
+    Fields(Run<'s>),
     /// `sphere {` (and `render`, `camera`, `plane`): a block's keyword and its `{` as one
     /// token, on the parser's fast path only ([`super::fused`]). The splitter reads it as the
     /// keyword that begins an item and as that `{`.
@@ -155,6 +159,12 @@ impl Token<'_> {
                 format!("the name `{}`", f.name())
             }
             Token::Open(f) => format!("`{}`", f.name()),
+            Token::Fields(r) => {
+                let name = r
+                    .text
+                    .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'));
+                format!("the name `{}`", name.into_iter().next().unwrap_or_default())
+            }
             other => format!("`{}`", other.text()),
         }
     }
@@ -227,6 +237,8 @@ pub struct Lexer<'s> {
     bracket_open: bool,
     /// Whether fused tokens ([`super::fused`]) are handed out: the parser's fast path.
     fuse: bool,
+    /// The fields of the [`Token::Fields`] handed out, for the grammar to build.
+    runs: Runs<'s>,
 }
 
 /// The diagnostics a lexer found, handed out as they occur.
@@ -241,6 +253,7 @@ impl<'s> Lexer<'s> {
             held: None,
             bracket_open: false,
             fuse: false,
+            runs: Runs::default(),
         }
     }
 
@@ -252,6 +265,11 @@ impl<'s> Lexer<'s> {
         }
     }
 
+    /// The queue of the fields in the [`Token::Fields`] it hands out.
+    pub fn runs(&self) -> Runs<'s> {
+        self.runs.clone()
+    }
+
     /// The next token, or `None` at the end. Lexical problems go to `report`.
     pub fn next_token(&mut self, report: &mut dyn FnMut(LexError)) -> Option<Spanned<'s>> {
         if let Some(held) = self.held.take() {
@@ -261,7 +279,8 @@ impl<'s> Lexer<'s> {
             // Fused tokens only where nothing is pending (a stray run is reported first).
             if self.fuse
                 && self.stray.is_none()
-                && let Some((skip, token, len)) = super::fused::scan(self.inner.remainder())
+                && let Some((skip, token, len)) =
+                    super::fused::scan(self.inner.remainder(), &self.runs)
             {
                 let start = self.inner.span().end + skip;
                 self.inner.bump(skip + len);

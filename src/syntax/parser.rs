@@ -18,7 +18,7 @@ use lalrpop_util::{ErrorRecovery, ParseError};
 use crate::diag::{Code, Diag, Diagnostics, did_you_mean};
 use crate::syntax::Span;
 use crate::syntax::ast::*;
-use crate::syntax::fused::Fused;
+use crate::syntax::fused::{Fused, Run, Runs};
 use crate::syntax::lexer::{ITEM_KEYWORDS, Lexer, Spanned, Token, parse_number};
 
 lalrpop_util::lalrpop_mod!(
@@ -306,6 +306,7 @@ fn run<'s>(
     let mut ctx = Ctx {
         source_len: base + text.len(),
         diags: Vec::new(),
+        runs: splitter.lexer.runs(),
         recent,
         deep_reported: false,
         error_block: None,
@@ -591,7 +592,7 @@ impl<'s> Splitter<'s> {
                         }
                         continue;
                     }
-                    if matches!(kind, Token::RBrace | Token::FieldEnd(_)) {
+                    if matches!(kind, Token::RBrace | Token::FieldEnd(_) | Token::Fields(_)) {
                         self.ahead.pop_front();
                         self.diags.push(
                             Diag::error(Code::UnmatchedBrace, "unmatched `}`")
@@ -649,7 +650,7 @@ impl<'s> Splitter<'s> {
                     };
                     self.open.push((braces, Span::new(start, end)));
                 }
-                Token::RBrace | Token::FieldEnd(_) => {
+                Token::RBrace | Token::FieldEnd(_) | Token::Fields(_) => {
                     self.open.pop();
                     if self.open.is_empty() {
                         self.over = true;
@@ -677,7 +678,7 @@ impl<'s> Splitter<'s> {
                     depth += 1;
                     false
                 }
-                Token::RParen | Token::RBrace | Token::FieldEnd(_) => {
+                Token::RParen | Token::RBrace | Token::FieldEnd(_) | Token::Fields(_) => {
                     depth -= 1;
                     depth == 0
                 }
@@ -833,6 +834,8 @@ impl<'s> Iterator for ChunkTokens<'_, 's> {
 pub struct Ctx<'s> {
     source_len: usize,
     diags: Vec<Diag>,
+    /// The fields of the lexer's [`Token::Fields`], taken in order.
+    runs: Runs<'s>,
     recent: Rc<RefCell<Recent<'s>>>,
     /// Only the first too-deep expression of an item is reported.
     deep_reported: bool,
@@ -999,6 +1002,25 @@ impl<'s> Ctx<'s> {
             parts.push(self.fused_number(v.text, range, start));
         }
         parts
+    }
+
+    /// The fields of a [`Token::Fields`] beginning at `start`, from the front of the lexer's
+    /// queue (where they were put in token order). A queue that does not hold them, which no
+    /// clean parse gives, counts as a parser error, so the plain path takes over.
+    pub fn fields(&mut self, props: &mut Props<'s>, run: Run<'s>, start: usize) {
+        let runs = self.runs.clone();
+        let mut queue = runs.borrow_mut();
+        for _ in 0..run.count {
+            match queue.pop_front() {
+                Some((offset, f)) if usize::from(offset) + f.text.len() <= run.text.len() => {
+                    props.list.push(self.field(f, start + usize::from(offset)));
+                }
+                _ => {
+                    self.errors = true;
+                    return;
+                }
+            }
+        }
     }
 
     /// A fused `name: value,` or `name: value }` beginning at `start`: the property the
@@ -1399,6 +1421,15 @@ mod tests {
 
     const SOURCES: &[&str] = &[
         "sphere { center: (1, 2, 3), radius: 1 }",
+        // Runs of fused fields (`Token::Fields`) and what breaks them.
+        "material m { ambient: 0.1, diffuse: 0.5, specular: 1, shininess: 60, reflectivity: 0.5, transparency: 0.1, ior: 1.5, emission: 0, x: 1 }",
+        "sphere { center: (1, 2, 3), radius: 1, // c\n material: m }",
+        "sphere { center: (1, 2, 3), radius: true, material: m }",
+        "sphere { center: (1, 2, 3),\n\n radius: 1,\n material: m }\nsphere { radius: 2, material: m } }",
+        "render { width: 8, height: 8, samples: 1 } camera { eye: (0, 0, -5), look_at: (0, 0, 0) }",
+        "for i in 0..2 { sphere { center: (1, 2, 3), radius: 1, material: m } }",
+        "sphere { center: (1, 2, 3), radius: 1, material: m, }",
+        "sphere { radius: 1, radius: 2 }",
         "sphere { center: (-1.5, -.25, 3) radius: 1 }",
         "sphere { center: ( 1 ,\n 2 ,\t3 ) }",
         "sphere { center: (1, /* c */ 2, 3) }",
