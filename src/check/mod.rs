@@ -1150,14 +1150,16 @@ impl<'s> Checker<'s> {
     /// count projected from how far into the file this sphere is (5% over, and at most 17 times
     /// its length, since `at` is at least a sixteenth): a file of spheres allocates its final
     /// block once. An overestimate costs address space, not memory: pages never written are
-    /// never resident. Before that, and wherever the projection is short, it doubles.
+    /// never resident. Before that, in loops, and wherever the projection is short, it doubles.
     fn grow_spheres(&mut self, at: usize) {
         let len = self.out.spheres.len();
-        let projected = if at > 0 && at.saturating_mul(16) >= self.source_len {
-            (len as f64 * self.source_len as f64 / at as f64 * 1.05) as usize
-        } else {
-            0
-        };
+        // Inside a loop `at` stays put while the count grows: no projection there.
+        let projected =
+            if at > 0 && self.loop_stack.is_empty() && at.saturating_mul(16) >= self.source_len {
+                (len as f64 * self.source_len as f64 / at as f64 * 1.05) as usize
+            } else {
+                0
+            };
         let target = projected.max(2 * len).max(16);
         self.out.spheres.reserve_exact(target - len);
         self.out.sphere_spans.reserve_exact(target - len);

@@ -9,7 +9,7 @@
 //! from the same place, so every token it does not hand out is `logos`'s, diagnostics included.
 //!
 //! The forms, with `hws = [ \t]*`, `vws = [ \t\r\n\f]*` and a number
-//! `-?([0-9]+(\.[0-9]+)?|\.[0-9]+)` (no exponent, so it cannot overflow within 256 bytes):
+//! `-?([0-9]+(\.[0-9]+)?|\.[0-9]+)` (no exponent, so it cannot overflow within 255 bytes):
 //! - [`Token::Field`]: `name hws : hws value hws ,`, the value a number, a name or a vector;
 //! - [`Token::FieldEnd`]: the same ending in `}`, a block's last property;
 //! - [`Token::Key`]: `name hws :`, where no field follows;
@@ -59,7 +59,8 @@ pub struct Run<'s> {
 /// lexer appends, the grammar takes from the front, both in token order.
 pub type Runs<'s> = std::rc::Rc<std::cell::RefCell<std::collections::VecDeque<(u8, Fused<'s>)>>>;
 
-/// The most fields one run holds (a longer run ends in its last 8 as a run of its own).
+/// The most fields one run holds. In a block with more, the first fields are handed out one by
+/// one until the rest fit in a run.
 const MAX_RUN: usize = 8;
 
 impl<'s> Fused<'s> {

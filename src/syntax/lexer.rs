@@ -470,21 +470,24 @@ const EXACT_POW10: [f64; 23] = [
 
 /// Clinger's fast path (W. D. Clinger, "How to Read Floating Point Numbers Accurately", PLDI
 /// 1990, §4; the first step of Eisel–Lemire and of `f64::from_str` too): `digits.fraction`
-/// with a significand below 2^53 and at most 22 fraction digits is `m / 10^k` for an exact
-/// `m` and an exact `10^k`, and one IEEE division of exact operands is correctly rounded, so
-/// the result is the one `from_str` gives. Scene files are full of such numbers (`0.5`,
+/// with at most 19 digits in all and a significand below 2^53 is `m / 10^k` for an exact `m`
+/// and an exact `10^k` (k ≤ 19 ≤ 22), and one IEEE division of exact operands is correctly
+/// rounded, so the result is the one `from_str` gives. Scene files are full of such numbers (`0.5`,
 /// `-894.418253`), and this is a quarter of `from_str`'s cost on them, which re-validates the
 /// text the lexer already matched. Anything else (an exponent, more digits) is `None`.
 #[inline]
 fn exact_decimal(bytes: &[u8]) -> Option<f64> {
-    // 19 digits cannot overflow a u64 (10^19 − 1 < 2^64).
+    // 19 digits cannot overflow a u64 (10^19 − 1 < 2^64); with more, the wrapped significand
+    // is never used (`digits > 19` below).
     if bytes.is_empty() || bytes.len() > 20 {
         return None;
     }
     let mut significand = 0u64;
     let mut i = 0;
     while i < bytes.len() && bytes[i].is_ascii_digit() {
-        significand = significand * 10 + u64::from(bytes[i] - b'0');
+        significand = significand
+            .wrapping_mul(10)
+            .wrapping_add(u64::from(bytes[i] - b'0'));
         i += 1;
     }
     let whole_digits = i;
@@ -496,7 +499,9 @@ fn exact_decimal(bytes: &[u8]) -> Option<f64> {
         i += 1;
         let fraction = i;
         while i < bytes.len() && bytes[i].is_ascii_digit() {
-            significand = significand * 10 + u64::from(bytes[i] - b'0');
+            significand = significand
+                .wrapping_mul(10)
+                .wrapping_add(u64::from(bytes[i] - b'0'));
             i += 1;
         }
         if i < bytes.len() {
@@ -756,6 +761,9 @@ mod tests {
         assert_eq!(parse_number(".00000000000000000000001"), 1e-23);
         assert_eq!(parse_number("00000000000000000000000000.5"), 0.5);
         assert_eq!(exact_decimal(b"12.5e3"), None);
+        // 20 digits: past the fast path (and past a u64), without overflowing.
+        assert_eq!(exact_decimal(b"99999999999999999999"), None);
+        assert_eq!(parse_number("99999999999999999999"), 1e20);
         assert_eq!(exact_decimal(b"."), None);
     }
 
@@ -765,8 +773,8 @@ mod tests {
         /// length around its limits.
         #[test]
         fn exact_decimals_agree_with_from_str(
-            int in "[0-9]{0,12}",
-            frac in proptest::option::of("[0-9]{0,12}"),
+            int in "[0-9]{0,20}",
+            frac in proptest::option::of("[0-9]{0,20}"),
         ) {
             let text = match frac {
                 Some(f) => format!("{int}.{f}"),

@@ -633,6 +633,14 @@ impl<'s> Splitter<'s> {
                         .push_back((skipped.2, Token::RBrace, skipped.2));
                     return Some((skipped.0, Token::LBrace, skipped.0 + 1));
                 }
+                // A fused vector is a parenthesis too, and `sphere {` a brace: past the limits
+                // they are reported (so the plain path takes over and words it).
+                Token::Vector(_) if self.parens >= MAX_PARENS => {
+                    self.too_deep(Span::new(start, end));
+                }
+                Token::Open(_) if self.open.len() >= MAX_BRACES => {
+                    self.too_deep(Span::new(start, end));
+                }
                 Token::Minus if self.minus_run > MAX_MINUS_RUN => {
                     self.too_deep(Span::new(start, end));
                     continue;
@@ -1489,10 +1497,29 @@ mod tests {
         "sphere { material: m }\nsphere { material: n\t}",
     ];
 
+    /// A fused vector at the parenthesis limit, and blocks at the brace limit: the fast path
+    /// must report them as the plain path does, not parse past the limit.
+    #[test]
+    fn fused_tokens_count_towards_the_nesting_limits() {
+        let deep = format!(
+            "let v = {}(1, 2, 3){};",
+            "(".repeat(MAX_PARENS as usize),
+            ")".repeat(MAX_PARENS as usize)
+        );
+        let (_, diags) = exact(&deep);
+        assert!(diags.iter().any(|d| d.code == Code::NestedTooDeeply));
+        assert_eq!(format!("{:?}", parse(&deep)), format!("{:?}", exact(&deep)));
+    }
+
     #[test]
     fn fast_paths_give_what_the_plain_path_gives() {
         for source in SOURCES {
-            assert_eq!(parse(source), exact(source), "{source}");
+            // Debug, not PartialEq: it tells -0.0 from 0.0.
+            assert_eq!(
+                format!("{:?}", parse(source)),
+                format!("{:?}", exact(source)),
+                "{source}"
+            );
         }
     }
 
@@ -1586,7 +1613,11 @@ mod tests {
                 }
                 text.replace_range(at..end, pieces[next(pieces.len())]);
             }
-            assert_eq!(parse(&text), exact(&text), "{text}");
+            assert_eq!(
+                format!("{:?}", parse(&text)),
+                format!("{:?}", exact(&text)),
+                "{text}"
+            );
         }
     }
 
@@ -1625,9 +1656,9 @@ mod tests {
             if rayon::current_num_threads() >= 2 {
                 assert!(segment_cuts(&text).is_some_and(|cuts| cuts.len() > 4));
             }
-            let parsed = parse(&text);
-            assert_eq!(parsed, exact(&text), "{broken:?}");
-            assert_eq!(parsed, sequential(&text), "{broken:?}");
+            let parsed = format!("{:?}", parse(&text));
+            assert_eq!(parsed, format!("{:?}", exact(&text)), "{broken:?}");
+            assert_eq!(parsed, format!("{:?}", sequential(&text)), "{broken:?}");
         }
     }
 }
