@@ -91,8 +91,8 @@ pub struct Checked<'s> {
     /// Declared materials in order.
     pub materials: Vec<CheckedMaterial<'s>>,
     /// Spheres in order. Their spans are kept apart, in [`Checked::sphere_spans`], so that a
-    /// checked sphere has the size of a lowered one and lowering reuses the vector in place:
-    /// a 100,000-sphere scene's peak memory was a third larger with a copy.
+    /// checked sphere has the size of a lowered one and lowering reuses the vector in place
+    /// instead of copying every record into a new one.
     pub spheres: Vec<CheckedSphere>,
     /// The `sphere` keyword of each of [`Checked::spheres`].
     pub sphere_spans: Vec<Span>,
@@ -1145,8 +1145,8 @@ impl<'s> Checker<'s> {
 
     /// Makes room for more spheres when the vector is full, the sphere being checked ending at
     /// byte `at`. Doubling leaves each outgrown block behind, and the allocator keeps freed
-    /// memory a while (mimalloc, a second): on a 100,000-sphere file those blocks were a fifth
-    /// of the peak memory. So once a sixteenth of the file is behind, the vector grows to the
+    /// memory a while (mimalloc, a second): on a 100,000-sphere file those blocks were about a
+    /// sixth of the peak memory (27 MB against 23 MB). So once a sixteenth of the file is behind, the vector grows to the
     /// count projected from how far into the file this sphere is (5% over, and at most 17 times
     /// its length, since `at` is at least a sixteenth): a file of spheres allocates its final
     /// block once. An overestimate costs address space, not memory: pages never written are

@@ -332,8 +332,7 @@ impl<'a> Worker<'a> {
         if scene.lighting {
             // A light ray leaves on the side n_f faces. A plane is never crossed again from
             // there, nor a sphere left outwards (both are convex); a sphere left inwards is.
-            let is_plane = hit.object as usize >= scene.spheres.len();
-            let leaving = if is_plane || entering {
+            let leaving = if scene.is_plane(hit.object) || entering {
                 hit.object
             } else {
                 NO_OBJECT

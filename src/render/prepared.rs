@@ -333,6 +333,12 @@ impl PreparedScene {
         stack
     }
 
+    /// Whether object `id` is a plane (ids run over the sphere slots, then the planes).
+    #[inline]
+    pub fn is_plane(&self, id: u32) -> bool {
+        id as usize >= self.spheres.len()
+    }
+
     /// The material of object `id`.
     #[inline]
     pub fn material(&self, id: u32) -> &PreparedMaterial {

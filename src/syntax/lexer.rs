@@ -160,10 +160,10 @@ impl Token<'_> {
             }
             Token::Open(f) => format!("`{}`", f.name()),
             Token::Fields(r) => {
-                let name = r
+                let mut names = r
                     .text
                     .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'));
-                format!("the name `{}`", name.into_iter().next().unwrap_or_default())
+                format!("the name `{}`", names.next().unwrap_or_default())
             }
             other => format!("`{}`", other.text()),
         }

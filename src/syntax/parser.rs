@@ -19,7 +19,7 @@ use crate::diag::{Code, Diag, Diagnostics, did_you_mean};
 use crate::syntax::Span;
 use crate::syntax::ast::*;
 use crate::syntax::fused::{Fused, Run, Runs};
-use crate::syntax::lexer::{ITEM_KEYWORDS, Lexer, Spanned, Token, parse_number};
+use crate::syntax::lexer::{ITEM_KEYWORDS, Lexer, Spanned, Token, parse_number, word};
 
 lalrpop_util::lalrpop_mod!(
     #[allow(clippy::all, clippy::pedantic, unused, missing_docs)]
@@ -878,10 +878,11 @@ impl<'s> Ctx<'s> {
         props: Props<'s>,
         span: Span,
     ) -> Item<'s> {
-        let kind = match open.name() {
-            "render" => BlockKind::Render,
-            "camera" => BlockKind::Camera,
-            "plane" => BlockKind::Plane,
+        // The scanner made it only for these four keywords, by the same table (`word`).
+        let kind = match word(open.name()) {
+            Token::Render => BlockKind::Render,
+            Token::Camera => BlockKind::Camera,
+            Token::Plane => BlockKind::Plane,
             _ => BlockKind::Sphere,
         };
         let keyword = Span::new(start, start + open.name().len());
