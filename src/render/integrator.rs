@@ -36,14 +36,20 @@ pub const TILE: u32 = 32;
 const CANCEL_POLL: u32 = 256;
 
 /// An object ray (eye, reflection or refraction).
+///
+/// In this field order (`repr(C)` keeps it) the three vectors start 16 bytes apart, so that
+/// reading one never straddles two of the 16-byte stores that copied the ray out of the queue:
+/// such a load cannot be forwarded from the stores and waits for them to retire, which was 2% of
+/// model1's time, at the same 80 bytes.
 #[derive(Clone, Copy, Debug)]
+#[repr(C)]
 struct ObjectRay {
     o: Vec3,
-    d: Vec3,
-    w: Vec3,
     /// Pixel within the tile.
     pixel: u32,
+    d: Vec3,
     depth: u32,
+    w: Vec3,
     media: MediaStack,
 }
 
@@ -409,11 +415,11 @@ impl<'a> Worker<'a> {
             }
             let mut lit = nl * light.diffuse * m.diffuse;
             // Blinn-Phong with a local viewer: H = normalize(L + V). Skipped when it is exactly
-            // zero anyway (powf is 4% of model1, whose floor has no specular colour).
+            // zero anyway (model1's floor has no specular colour).
             if specular && light.has_specular {
                 let h = (ls.l + v).normalize();
                 let nh = n_f.dot(h).max(0.0);
-                lit += nh.powf(m.shininess) * light.specular * m.specular;
+                lit += m.shininess.raise(nh) * light.specular * m.specular;
             }
             let contribution = ray.w * (ls.factor * lit);
             self.stats.light += 1;

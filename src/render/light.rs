@@ -23,7 +23,7 @@ pub struct PreparedLight {
     /// Cosine of the cone's half-angle; `None` for no cone (point lights, cutoff 180).
     pub spot_cos_cutoff: Option<f32>,
     /// Spot exponent.
-    pub spot_exponent: f32,
+    pub spot_exponent: Exponent,
     /// Ambient intensity.
     pub ambient: Vec3,
     /// Diffuse intensity.
@@ -34,6 +34,59 @@ pub struct PreparedLight {
     pub has_ambient: bool,
     /// Whether `specular` is not zero.
     pub has_specular: bool,
+}
+
+/// An exponent of the lighting equation (`GL_SHININESS`, `GL_SPOT_EXPONENT`), prepared for
+/// raising cosines in `[0, 1]` to it.
+///
+/// Whole exponents, the usual case (OpenGL's own range is the integers 0–128 for both), are done
+/// by square-and-multiply, inline: `powf` is a libm call, and around it the caller must save
+/// every live vector register (all are caller-saved in the System V ABI); on model1 the call
+/// and its spills were 4% of the render. The result is within about `(n − 1)·u` relative of
+/// the exact power (u = 2^-24: each multiply adds a rounding, and each squaring doubles the
+/// error already there), 3.5e-6 for n = 60. That is far below what an 8-bit channel shows; the
+/// unit test checks the bound, and the reference renderer's f64 `powf` the images.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Exponent {
+    /// A whole exponent up to [`Exponent::MAX_WHOLE`].
+    Whole(u32),
+    /// Any other exponent, raised by `powf`.
+    Real(f32),
+}
+
+impl Exponent {
+    /// The largest exponent taken as whole: 2^16 is 17 squarings at most, and past it every
+    /// cosine below 1 − 2^-24 underflows anyway.
+    pub const MAX_WHOLE: u32 = 1 << 16;
+
+    /// The exponent `e`.
+    pub fn new(e: f32) -> Self {
+        if e >= 0.0 && e <= Self::MAX_WHOLE as f32 && e.fract() == 0.0 {
+            Exponent::Whole(e as u32)
+        } else {
+            Exponent::Real(e)
+        }
+    }
+
+    /// `x` raised to the exponent. `x^0` is 1 for every `x`, as with `powf`.
+    #[inline(always)]
+    pub fn raise(self, x: f32) -> f32 {
+        match self {
+            Exponent::Whole(mut n) => {
+                let mut base = x;
+                let mut acc = 1.0;
+                while n > 0 {
+                    if n & 1 == 1 {
+                        acc *= base;
+                    }
+                    base *= base;
+                    n >>= 1;
+                }
+                acc
+            }
+            Exponent::Real(e) => x.powf(e),
+        }
+    }
 }
 
 /// The light as seen from a surface point.
@@ -80,7 +133,7 @@ impl PreparedLight {
                 if cos_a < cos_cutoff {
                     0.0
                 } else {
-                    cos_a.max(0.0).powf(self.spot_exponent)
+                    self.spot_exponent.raise(cos_a.max(0.0))
                 }
             }
         };
@@ -89,5 +142,37 @@ impl PreparedLight {
             distance,
             factor: att * spot,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn whole_exponents_stay_within_their_rounding_bound() {
+        let u = f64::from(f32::EPSILON) / 2.0;
+        for n in [0u32, 1, 2, 3, 7, 60, 128, 1000] {
+            let e = Exponent::new(n as f32);
+            assert_eq!(e, Exponent::Whole(n));
+            for k in 0..=200 {
+                let x = k as f32 / 200.0;
+                let exact = f64::from(x).powi(n as i32);
+                let got = f64::from(e.raise(x));
+                // (n − 1)·u to first order; twice that covers the higher-order terms.
+                let bound = 2.0 * f64::from(n.max(1)) * u * exact + f64::from(f32::MIN_POSITIVE);
+                assert!((got - exact).abs() <= bound, "{x}^{n}: {got} vs {exact}");
+            }
+        }
+        assert_eq!(Exponent::Whole(0).raise(0.0), 1.0, "0^0 is 1, as with powf");
+        assert_eq!(Exponent::Whole(5).raise(0.0), 0.0);
+    }
+
+    #[test]
+    fn other_exponents_use_powf() {
+        assert_eq!(Exponent::new(2.5), Exponent::Real(2.5));
+        assert_eq!(Exponent::new(-1.0), Exponent::Real(-1.0));
+        assert_eq!(Exponent::new(1e9), Exponent::Real(1e9));
+        assert_eq!(Exponent::new(2.5).raise(0.25), 0.25f32.powf(2.5));
     }
 }

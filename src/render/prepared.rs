@@ -9,7 +9,7 @@ use glam::{DVec3, Vec3, Vec4};
 
 use super::bvh::{Aabb, BoxRay, Bvh, GROUP, HOLE, TraversalStack, Visit};
 use super::camera::PinholeCamera;
-use super::light::PreparedLight;
+use super::light::{Exponent, PreparedLight};
 use super::media::MediaStack;
 use super::plane;
 use super::spawn::Spawn;
@@ -28,7 +28,7 @@ pub struct PreparedMaterial {
     /// `GL_EMISSION`.
     pub emission: Vec3,
     /// `GL_SHININESS`.
-    pub shininess: f32,
+    pub shininess: Exponent,
     /// Mirror weight.
     pub reflectivity: f32,
     /// Transmission weight.
@@ -44,7 +44,7 @@ impl From<&Material> for PreparedMaterial {
             diffuse: m.diffuse.as_vec3(),
             specular: m.specular.as_vec3(),
             emission: m.emission.as_vec3(),
-            shininess: m.shininess as f32,
+            shininess: Exponent::new(m.shininess as f32),
             reflectivity: m.reflectivity as f32,
             transparency: m.transparency as f32,
             ior: m.ior as f32,
@@ -274,7 +274,7 @@ impl PreparedScene {
                     ),
                     spot_axis: spot_axis.as_vec3(),
                     spot_cos_cutoff: cos_cutoff,
-                    spot_exponent: exponent as f32,
+                    spot_exponent: Exponent::new(exponent as f32),
                     ambient: l.ambient.as_vec3(),
                     diffuse: l.diffuse.as_vec3(),
                     specular: l.specular.as_vec3(),
@@ -357,7 +357,7 @@ impl PreparedScene {
     }
 
     /// [`PreparedScene::closest_hit`] with a caller-kept traversal stack.
-    #[inline]
+    #[inline(always)]
     pub fn closest_hit_with(&self, o: Vec3, d: Vec3, stack: &mut TraversalStack) -> Option<Hit> {
         if !finite_ray(o, d) {
             return None;
@@ -379,20 +379,28 @@ impl PreparedScene {
         let ray = BoxRay::new(o, d);
         let group_ray = GroupRay::new(o, d);
         self.bvh
-            .traverse(&ray, t_max as f32, stack, |first, count| {
-                for i in s.candidates(&group_ray, first, count) {
-                    let (c, r) = s.center_radius(i);
-                    if let Some(t) = sphere::nearest(o64, d64, c, r, t_max) {
-                        t_max = t;
-                        best = Some(Hit {
-                            t,
-                            object: i as u32,
-                        });
+            // Inlined into the walk: as a call, the leaf test reloaded the ray from memory and the
+            // walk spilled its registers around it.
+            .traverse(
+                &ray,
+                t_max as f32,
+                stack,
+                #[inline(always)]
+                |first, count| {
+                    for i in s.candidates(&group_ray, first, count) {
+                        let (c, r) = s.center_radius(i);
+                        if let Some(t) = sphere::nearest(o64, d64, c, r, t_max) {
+                            t_max = t;
+                            best = Some(Hit {
+                                t,
+                                object: i as u32,
+                            });
+                        }
                     }
-                }
-                // Boxes are tested in f32: round the limit up so a closer hit is never pruned.
-                Visit::Continue(round_up_f32(t_max))
-            });
+                    // Boxes are tested in f32: round the limit up so a closer hit is never pruned.
+                    Visit::Continue(round_up_f32(t_max))
+                },
+            );
         best
     }
 
@@ -428,7 +436,7 @@ impl PreparedScene {
     /// [`PreparedScene::transmittance`] with a caller-kept traversal stack, not testing the
     /// object `leaving` (or [`NO_OBJECT`]): one the ray leaves on the side it cannot cross back
     /// through, which the caller knows from convexity (a plane, or a sphere left outwards).
-    #[inline]
+    #[inline(always)]
     pub fn transmittance_with(
         &self,
         o: Vec3,
@@ -465,8 +473,12 @@ impl PreparedScene {
         let group_ray = GroupRay::new(o, d);
         let mut blocked = false;
         // Any order serves: every crossing counts, and any blocker ends the walk.
-        self.bvh
-            .traverse_any_order(&ray, t_max, stack, |first, count| {
+        self.bvh.traverse_any_order(
+            &ray,
+            t_max,
+            stack,
+            #[inline(always)]
+            |first, count| {
                 for i in s.candidates(&group_ray, first, count) {
                     if i as u32 == leaving {
                         continue;
@@ -480,7 +492,8 @@ impl PreparedScene {
                     }
                 }
                 Visit::Continue(t_max)
-            });
+            },
+        );
         if blocked {
             Shadow::Blocked
         } else {
