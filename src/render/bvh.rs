@@ -286,6 +286,8 @@ impl Bvh {
         loop {
             let node = &self.nodes[current];
             let (mut mask, enter) = ray.hits4(node, limit);
+            // As an array: indexing the vector by a variable lane went through a jump table.
+            let enter = enter.to_array();
             // The children met. Near first: nearest last, so that it is popped first (an
             // insertion sort of at most four; equal distances keep lane order, so the order is
             // deterministic).
@@ -296,7 +298,7 @@ impl Bvh {
                 let entry = Pending {
                     first: node.first[lane],
                     count: node.count[lane],
-                    enter: enter[lane],
+                    enter: enter[lane & 3],
                 };
                 let mut at = sp;
                 if NEAR_FIRST {

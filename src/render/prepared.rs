@@ -5,7 +5,7 @@
 //! from the origin render like the same scene at the origin: f32 rounds positions to ulp(|x|),
 //! and after the translation |x| is the distance from the eye, not from the world origin.
 
-use glam::{DVec3, Vec3, Vec4};
+use glam::{DVec3, Vec3, Vec3A, Vec4};
 
 use super::bvh::{Aabb, BoxRay, Bvh, GROUP, HOLE, TraversalStack, Visit};
 use super::camera::PinholeCamera;
@@ -506,12 +506,13 @@ impl PreparedScene {
 pub const NO_OBJECT: u32 = u32::MAX;
 
 /// Whether every component of the ray is finite: `x · 0` is 0 for a finite `x` and NaN for an
-/// infinite or NaN one, so the sum of the products is 0 exactly when all are finite (fewer
-/// instructions than six `is_finite` tests, which branch on each component's bits).
+/// infinite or NaN one, so every lane of `o·0 + d·0` is 0 exactly when all are finite. In
+/// vector registers: the same sum in scalar code took 20 instructions a ray, six `is_finite`
+/// tests more, with a branch on each component's bits.
 #[inline(always)]
 fn finite_ray(o: Vec3, d: Vec3) -> bool {
-    let zero = o * 0.0 + d * 0.0;
-    zero.x + zero.y + zero.z == 0.0
+    let zero = Vec3A::from(o) * 0.0 + Vec3A::from(d) * 0.0;
+    zero.cmpeq(Vec3A::ZERO).all()
 }
 
 /// Slots of a group, from a lane mask: see [`Spheres::candidates`].
