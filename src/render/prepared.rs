@@ -449,8 +449,9 @@ impl PreparedScene {
         if !finite_ray(o, d) {
             return Shadow::Clear(1.0);
         }
-        let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
         let limit = f64::from(t_max);
+        // The ray goes to f64 at each exact test rather than up front: most light rays meet
+        // none, and the eager conversion was some 20 instructions on each.
         let mut t = 1.0f32;
         let mut cross = |transparency: f32| {
             if !(transparency > 0.0) {
@@ -462,7 +463,7 @@ impl PreparedScene {
         let ns = self.spheres.len();
         for (j, p) in self.planes.iter().enumerate() {
             if (ns + j) as u32 != leaving
-                && plane::crosses(o64, d64, p.normal.as_dvec3(), p.offset.into(), limit)
+                && plane::crosses(o.as_dvec3(), d.as_dvec3(), p.normal.as_dvec3(), p.offset.into(), limit)
                 && !cross(self.materials[p.material as usize].transparency)
             {
                 return Shadow::Blocked;
@@ -484,7 +485,7 @@ impl PreparedScene {
                         continue;
                     }
                     let (c, r) = s.center_radius(i);
-                    if sphere::crosses(o64, d64, c, r, limit)
+                    if sphere::crosses(o.as_dvec3(), d.as_dvec3(), c, r, limit)
                         && !cross(self.materials[s.material[i] as usize].transparency)
                     {
                         blocked = true;
