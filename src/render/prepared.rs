@@ -463,7 +463,13 @@ impl PreparedScene {
         let ns = self.spheres.len();
         for (j, p) in self.planes.iter().enumerate() {
             if (ns + j) as u32 != leaving
-                && plane::crosses(o.as_dvec3(), d.as_dvec3(), p.normal.as_dvec3(), p.offset.into(), limit)
+                && plane::crosses(
+                    o.as_dvec3(),
+                    d.as_dvec3(),
+                    p.normal.as_dvec3(),
+                    p.offset.into(),
+                    limit,
+                )
                 && !cross(self.materials[p.material as usize].transparency)
             {
                 return Shadow::Blocked;
