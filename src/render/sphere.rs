@@ -125,10 +125,13 @@ const FILTER_BOUND: f32 = gamma32(64);
 /// The lanes of `group` whose sphere the ray may meet (bit `i` for lane `i`): a conservative
 /// f32 test of four spheres at once, so that the exact f64 test ([`nearest`], [`crosses`]) runs
 /// only where it can succeed. A lane is dropped only when its f32 discriminant `r² − |f −
-/// (f·d)d|²` is below `−FILTER_BOUND·(|f|² + r²)`, so the f64 one is surely negative too, or when
-/// the origin is surely outside (`|f|² − r²` above that bound) with the centre surely behind
-/// (`f·d > 0` by more than its rounding): both roots are then behind the origin. NaN and
-/// overflow keep a lane, for the f64 test to decide, so every decision is the f64 test's.
+/// (f·d)d|²` is below `−FILTER_BOUND·(|f|² + r²)`, so the f64 one is surely negative too. NaN
+/// and overflow keep a lane, for the f64 test to decide, so every decision is the f64 test's.
+///
+/// Spheres wholly behind the origin are not dropped here: the box test before the leaf has
+/// already culled most of them, and the exact test rejects the rest on the sign of `f·d`. A
+/// second mask for them cost more than the exact tests it saved: model1 takes 1.4% fewer
+/// instructions without it.
 #[inline(always)]
 pub fn candidates(ray: &GroupRay, group: &SphereGroup) -> u32 {
     let fx = ray.o[0] - group.cx;
@@ -141,11 +144,7 @@ pub fn candidates(ray: &GroupRay, group: &SphereGroup) -> u32 {
     let ff = fx * fx + fy * fy + fz * fz;
     let margin = (ff + group.r2) * FILTER_BOUND;
     let disc = group.r2 - (px * px + py * py + pz * pz);
-    let missed = disc.cmplt(-margin);
-    let behind = (ff - group.r2).cmpgt(margin)
-        & b.cmpgt(Vec4::ZERO)
-        & (b * b).cmpgt(ff * (FILTER_BOUND * FILTER_BOUND));
-    !(missed | behind).bitmask() & 0b1111
+    !disc.cmplt(-margin).bitmask() & 0b1111
 }
 
 /// A surface point with its outward normal and a per-component bound on its rounding error.
