@@ -55,9 +55,10 @@ pub enum Exponent {
 }
 
 impl Exponent {
-    /// The largest exponent taken as whole: 2^16 is 17 squarings at most, and past it every
-    /// cosine below 1 − 2^-24 underflows anyway.
-    pub const MAX_WHOLE: u32 = 1 << 16;
+    /// The largest exponent taken as whole. The error bound grows with `n` (6.1e-5 relative at
+    /// 1024, a sixtieth of an 8-bit step at most); past it `powf`, correctly rounded to within
+    /// an ulp, is worth its cost. Scenes rarely go past OpenGL's 128.
+    pub const MAX_WHOLE: u32 = 1024;
 
     /// The exponent `e`.
     pub fn new(e: f32) -> Self {
@@ -152,7 +153,7 @@ mod tests {
     #[test]
     fn whole_exponents_stay_within_their_rounding_bound() {
         let u = f64::from(f32::EPSILON) / 2.0;
-        for n in [0u32, 1, 2, 3, 7, 60, 128, 1000] {
+        for n in [0u32, 1, 2, 3, 7, 60, 128, 1000, Exponent::MAX_WHOLE] {
             let e = Exponent::new(n as f32);
             assert_eq!(e, Exponent::Whole(n));
             for k in 0..=200 {
@@ -173,6 +174,7 @@ mod tests {
         assert_eq!(Exponent::new(2.5), Exponent::Real(2.5));
         assert_eq!(Exponent::new(-1.0), Exponent::Real(-1.0));
         assert_eq!(Exponent::new(1e9), Exponent::Real(1e9));
+        assert_eq!(Exponent::new(1025.0), Exponent::Real(1025.0));
         assert_eq!(Exponent::new(2.5).raise(0.25), 0.25f32.powf(2.5));
     }
 }
