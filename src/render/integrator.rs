@@ -53,6 +53,13 @@ struct ObjectRay {
     media: MediaStack,
 }
 
+// The layout the comment above relies on.
+const _: () = assert!(
+    std::mem::size_of::<ObjectRay>() == 80
+        && std::mem::offset_of!(ObjectRay, d) == 16
+        && std::mem::offset_of!(ObjectRay, w) == 32
+);
+
 /// A light (shadow) ray, carrying the lighting it adds if it arrives.
 #[derive(Clone, Copy, Debug)]
 struct LightRay {

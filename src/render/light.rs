@@ -39,12 +39,12 @@ pub struct PreparedLight {
 /// An exponent of the lighting equation (`GL_SHININESS`, `GL_SPOT_EXPONENT`), prepared for
 /// raising cosines in `[0, 1]` to it.
 ///
-/// Whole exponents, the usual case (OpenGL's own range is the integers 0–128 for both), are done
-/// by square-and-multiply, inline: `powf` is a libm call, and around it the caller must save
+/// Whole exponents, the usual case (OpenGL takes any value in [0, 128] for both, and scenes
+/// mostly give whole numbers), are done by square-and-multiply, inline: `powf` is a libm call, and around it the caller must save
 /// every live vector register (all are caller-saved in the System V ABI); on model1 the call
 /// and its spills were 4% of the render. The result is within about `(n − 1)·u` relative of
 /// the exact power (u = 2^-24: each multiply adds a rounding, and each squaring doubles the
-/// error already there), 3.5e-6 for n = 60. That is far below what an 8-bit channel shows; the
+/// error already there; precisely γ(n − 1)), 3.5e-6 for n = 60. That is far below what an 8-bit channel shows; the
 /// unit test checks the bound, and the reference renderer's f64 `powf` the images.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Exponent {
@@ -153,15 +153,21 @@ mod tests {
     #[test]
     fn whole_exponents_stay_within_their_rounding_bound() {
         let u = f64::from(f32::EPSILON) / 2.0;
+        // γ(n − 1) = (n − 1)u / (1 − (n − 1)u): each rounding's error is raised to the power of
+        // the squarings after it, n − 1 in all (Higham, "Accuracy and Stability of Numerical
+        // Algorithms", §3.1); so 0 for n = 0 and 1, where the result is exact.
+        let gamma = |k: u32| f64::from(k) * u / (1.0 - f64::from(k) * u);
         for n in [0u32, 1, 2, 3, 7, 60, 128, 1000, Exponent::MAX_WHOLE] {
             let e = Exponent::new(n as f32);
             assert_eq!(e, Exponent::Whole(n));
-            for k in 0..=200 {
-                let x = k as f32 / 200.0;
+            // A grid over [0, 1], and the cosines just below 1 where high powers stay large.
+            let grid = (0..=200).map(|k| k as f32 / 200.0);
+            let near_one = (0..=200).map(|k| 1.0 - k as f32 * 2f32.powi(-18));
+            for x in grid.chain(near_one) {
                 let exact = f64::from(x).powi(n as i32);
                 let got = f64::from(e.raise(x));
-                // (n − 1)·u to first order; twice that covers the higher-order terms.
-                let bound = 2.0 * f64::from(n.max(1)) * u * exact + f64::from(f32::MIN_POSITIVE);
+                // Below f32's normal range the relative bound no longer holds.
+                let bound = gamma(n.saturating_sub(1)) * exact + f64::from(f32::MIN_POSITIVE);
                 assert!((got - exact).abs() <= bound, "{x}^{n}: {got} vs {exact}");
             }
         }
@@ -174,7 +180,10 @@ mod tests {
         assert_eq!(Exponent::new(2.5), Exponent::Real(2.5));
         assert_eq!(Exponent::new(-1.0), Exponent::Real(-1.0));
         assert_eq!(Exponent::new(1e9), Exponent::Real(1e9));
-        assert_eq!(Exponent::new(1025.0), Exponent::Real(1025.0));
+        let limit = Exponent::MAX_WHOLE as f32;
+        assert_eq!(Exponent::new(limit), Exponent::Whole(Exponent::MAX_WHOLE));
+        assert_eq!(Exponent::new(limit + 1.0), Exponent::Real(limit + 1.0));
+        assert!(matches!(Exponent::new(f32::NAN), Exponent::Real(e) if e.is_nan()));
         assert_eq!(Exponent::new(2.5).raise(0.25), 0.25f32.powf(2.5));
     }
 }

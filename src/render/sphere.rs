@@ -128,8 +128,9 @@ const FILTER_BOUND: f32 = gamma32(64);
 /// (f·d)d|²` is below `−FILTER_BOUND·(|f|² + r²)`, so the f64 one is surely negative too. NaN
 /// and overflow keep a lane, for the f64 test to decide, so every decision is the f64 test's.
 ///
-/// Spheres wholly behind the origin are not dropped here: the box test before the leaf has
-/// already culled most of them, and the exact test rejects the rest on the sign of `f·d`. A
+/// Spheres wholly behind the origin are not dropped here. The box test before the leaf culls
+/// most of them (except in a tree of one leaf, which has no box test), and the exact tests
+/// reject the rest: [`crosses`] on the sign of `f·d`, [`nearest`] on the signs of the roots. A
 /// second mask for them cost more than the exact tests it saved: model1 takes 1.4% fewer
 /// instructions without it.
 #[inline(always)]
