@@ -5,7 +5,8 @@
 #   scripts/bench-vs-povray.sh [runs]
 #
 # End to end: the whole command, PNG written, 1920x1080, no anti-aliasing, 2 threads.
-# Render phase: rayq's own render time (--stats) against POV-Ray's reported "Trace Time".
+# Render phase: rayq's own render time (--stats) against POV-Ray's reported "Trace Time", the
+# two run in turn so that a slow spell of the machine falls on both.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-7}
@@ -22,15 +23,17 @@ for m in model1 model2; do
     -n povray "cd $out && povray -D -V +I$m.pov +O$m-pov.png +W1920 +H1080 -A +WT2 2>/dev/null" \
     | grep -E "Time|±|faster|rayq|povray"
   jq -r '.results | "medians: rayq \(.[0].median * 1000 | floor) ms, POV-Ray \(.[1].median * 1000 | floor) ms; ratio \(.[1].median / .[0].median * 100 | floor / 100)x"' "$out/$m.json"
-  echo "== $m: render phase (median of $runs)"
-  rq=$(for _ in $(seq "$runs"); do
-         target/release/rayq render "scenes/$m.scene" -o "$out/$m-rayq.png" --threads 2 --quiet --stats 2>&1 \
-           | sed -n 's/.*render \([0-9.]*\) s (\([0-9.]*\) Mrays.*/\1 \2/p'
-       done | sort -n | awk '{a[NR]=$0} END {print a[int((NR+1)/2)]}')
-  pv=$(for _ in $(seq "$runs"); do
-         (cd "$out" && povray -D -V +I$m.pov +O$m-pov.png +W1920 +H1080 -A +WT2 2>&1) \
-           | sed -n 's/.*Trace Time.*(\([0-9.]*\) seconds).*/\1/p'
-       done | sort -n | awk '{a[NR]=$0} END {print a[int((NR+1)/2)]}')
+  echo "== $m: render phase (median of $runs, the two programs alternating)"
+  : > "$out/rq.txt"
+  : > "$out/pv.txt"
+  for _ in $(seq "$runs"); do
+    target/release/rayq render "scenes/$m.scene" -o "$out/$m-rayq.png" --threads 2 --quiet --stats 2>&1 \
+      | sed -n 's/.*render \([0-9.]*\) s (\([0-9.]*\) Mrays.*/\1 \2/p' >> "$out/rq.txt"
+    (cd "$out" && povray -D -V +I$m.pov +O$m-pov.png +W1920 +H1080 -A +WT2 2>&1) \
+      | sed -n 's/.*Trace Time.*(\([0-9.]*\) seconds).*/\1/p' >> "$out/pv.txt"
+  done
+  rq=$(sort -n "$out/rq.txt" | awk '{a[NR]=$0} END {print a[int((NR+1)/2)]}')
+  pv=$(sort -n "$out/pv.txt" | awk '{a[NR]=$0} END {print a[int((NR+1)/2)]}')
   set -- $rq
   echo "rayq render $1 s ($2 Mrays/s); POV-Ray trace $pv s; ratio $(awk -v a="$pv" -v b="$1" 'BEGIN {printf "%.2f", a / b}')x"
 done
