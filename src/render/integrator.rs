@@ -39,8 +39,9 @@ const CANCEL_POLL: u32 = 256;
 ///
 /// In this field order (`repr(C)` keeps it) the three vectors start 16 bytes apart, so that
 /// reading one never straddles two of the 16-byte stores that copied the ray out of the queue:
-/// such a load cannot be forwarded from the stores and waits for them to retire, which was 2% of
-/// model1's time, at the same 80 bytes.
+/// such a load cannot be forwarded from the stores and waits for them to retire. In a perf
+/// profile of model1 the stalled load drew 8% of `trace_object`'s samples, some 2% of the
+/// render; the ray is 80 bytes either way.
 #[derive(Clone, Copy, Debug)]
 #[repr(C)]
 struct ObjectRay {

@@ -450,8 +450,8 @@ impl PreparedScene {
             return Shadow::Clear(1.0);
         }
         let limit = f64::from(t_max);
-        // The ray goes to f64 at each exact test rather than up front: most light rays meet
-        // none, and the eager conversion was some 20 instructions on each.
+        // The ray goes to f64 at each exact test rather than up front, as most light rays meet
+        // none (model1: 0.7% fewer instructions; the compiler still hoists part of it).
         let mut t = 1.0f32;
         let mut cross = |transparency: f32| {
             if !(transparency > 0.0) {
