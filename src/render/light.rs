@@ -40,12 +40,13 @@ pub struct PreparedLight {
 /// raising cosines in `[0, 1]` to it.
 ///
 /// Whole exponents, the usual case (OpenGL takes any value in [0, 128] for both, and scenes
-/// mostly give whole numbers), are done by square-and-multiply, inline: `powf` is a libm call, and around it the caller must save
-/// every live vector register (all are caller-saved in the System V ABI); on model1 the call
-/// and its spills were 4% of the render. The result is within about `(n − 1)·u` relative of
-/// the exact power (u = 2^-24: each multiply adds a rounding, and each squaring doubles the
-/// error already there; precisely γ(n − 1)), 3.5e-6 for n = 60. That is far below what an 8-bit channel shows; the
-/// unit test checks the bound, and the reference renderer's f64 `powf` the images.
+/// mostly give whole numbers), are done by square-and-multiply, inline: `powf` is a libm call,
+/// and around it the caller must save every live vector register (all are caller-saved in the
+/// System V ABI); on model1 the call and its spills were 4% of the render. The result is within
+/// γ(n − 1) ≈ `(n − 1)·u` relative of the exact power (u = 2^-24: each multiply adds a rounding,
+/// and each squaring doubles the error already there), 3.5e-6 for n = 60. That is far below
+/// what an 8-bit channel shows; the unit test checks the bound, and the reference renderer's
+/// f64 `powf` the images.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Exponent {
     /// A whole exponent up to [`Exponent::MAX_WHOLE`].

@@ -199,14 +199,14 @@ fn field_or_key<'s>(text: &'s str, b: &[u8]) -> Option<(Token<'s>, usize)> {
 /// `keyword {` for the four blocks whose keyword the `{` follows directly, the name (and so
 /// the keyword) ending at `name_end`.
 fn open<'s>(text: &'s str, b: &[u8], name_end: usize) -> Option<(Token<'s>, usize)> {
-    if !matches!(
-        word(&text[..name_end]),
-        Token::Render | Token::Camera | Token::Sphere | Token::Plane
-    ) {
-        return None;
-    }
+    // The brace first: it is one byte, and most names here are not followed by one.
     let brace = skip(b, name_end, VWS);
-    if b.get(brace) != Some(&b'{') {
+    if b.get(brace) != Some(&b'{')
+        || !matches!(
+            word(&text[..name_end]),
+            Token::Render | Token::Camera | Token::Sphere | Token::Plane
+        )
+    {
         return None;
     }
     let len = brace + 1;

@@ -462,10 +462,11 @@ pub fn parse_number(text: &str) -> f64 {
     exact_decimal(text.as_bytes()).unwrap_or_else(|| text.parse().unwrap_or(f64::NAN))
 }
 
-/// Powers of ten that are exact in an `f64` (10^22 < 2^53 · 2^22, and 5^22 < 2^53).
-const EXACT_POW10: [f64; 23] = [
+/// The powers of ten the fast path divides by, 10^0 to 10^19 (at most 19 digits): all exact in
+/// an `f64`, as every power up to 10^22 is (5^22 < 2^53).
+const EXACT_POW10: [f64; 20] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
-    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    1e17, 1e18, 1e19,
 ];
 
 /// Clinger's fast path (W. D. Clinger, "How to Read Floating Point Numbers Accurately", PLDI
@@ -513,7 +514,8 @@ fn exact_decimal(bytes: &[u8]) -> Option<f64> {
     if digits == 0 || digits > 19 || significand > 1 << 53 {
         return None;
     }
-    Some(significand as f64 / *EXACT_POW10.get(fraction_digits)?)
+    // In bounds: fraction_digits ≤ digits ≤ 19.
+    Some(significand as f64 / EXACT_POW10[fraction_digits])
 }
 
 /// Parses the text of a [`Token::Hex`] into 0..=255 components.
@@ -752,13 +754,16 @@ mod tests {
         assert_eq!(parse_number(".25"), 0.25);
         assert_eq!(parse_number("7"), 7.0);
         // Hand-checked values at the fast path's edges: 2^53 is exact, 2^53 + 1 rounds to even
-        // (the general path), 0.1 is the double nearest a tenth, 22 fraction digits are
-        // the most 10^k is exact for, and 23 leave the fast path.
+        // (the general path), 0.1 is the double nearest a tenth, 19 digits (20 bytes) are the
+        // most the fast path takes, and 20 leave it. The expected values are Rust's own float
+        // literals, which are correctly rounded.
         assert_eq!(parse_number("9007199254740992"), 9007199254740992.0);
         assert_eq!(parse_number("9007199254740993"), 9007199254740992.0);
         assert_eq!(parse_number("0.1").to_bits(), 0x3FB999999999999A);
-        assert_eq!(parse_number(".0000000000000000000001"), 1e-22);
-        assert_eq!(parse_number(".00000000000000000000001"), 1e-23);
+        assert_eq!(exact_decimal(b".0000000000000000001"), Some(1e-19));
+        assert_eq!(exact_decimal(b"000000000000000000.5"), Some(0.5));
+        assert_eq!(exact_decimal(b".00000000000000000001"), None);
+        assert_eq!(parse_number(".00000000000000000001"), 1e-20);
         assert_eq!(parse_number("00000000000000000000000000.5"), 0.5);
         assert_eq!(exact_decimal(b"12.5e3"), None);
         // 20 digits: past the fast path (and past a u64), without overflowing.

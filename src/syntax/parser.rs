@@ -1498,8 +1498,10 @@ mod tests {
         "sphere { material: m }\nsphere { material: n\t}",
     ];
 
-    /// A fused vector at the parenthesis limit, and blocks at the brace limit: the fast path
-    /// must report them as the plain path does, not parse past the limit.
+    /// A fused vector at the parenthesis limit: the fast path must report it as the plain path
+    /// does, not parse past the limit. (Fused `sphere {` counts towards the brace limit too, but
+    /// no clean file reaches it: 64 open braces take more than `MAX_LOOP_DEPTH` nested loops,
+    /// which the grammar reports first.)
     #[test]
     fn fused_tokens_count_towards_the_nesting_limits() {
         let deep = format!(
