@@ -1,10 +1,10 @@
-//! Issue 4's hard cases rendered from the SCENE FILES in `scenes/` and `scenes/hard/`, through
+//! The hard cases rendered from the SCENE FILES in `scenes/` and `scenes/hard/`, through
 //! the real front end (`rayq::compile_str`), so that parsing, checking and lowering are part of
 //! what is tested. tests/numerics.rs covers the same ideas with scenes built in Rust and unit
 //! tests over single rays (golden refraction vectors, self-intersection sweep, thin gap, NaN
 //! rays, grazing planes, terminator, eye near/inside huge spheres); those are not repeated here.
 //!
-//! The comparison criterion (issue 4: "≤ 0.1% of pixels off by more than 1/255"), decided here
+//! The comparison criterion (at most 0.1% of pixels off by more than 1/255), decided here
 //! as what a user sees in the PNG: both images are clamped to [0, 1] and rounded to 8 bits the
 //! way the PNG writer does (`film::to_u8`; the f64 reference the same way in f64), and a pixel
 //! is *off* when any channel differs by more than one 8-bit code. One code is allowed because

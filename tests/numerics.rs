@@ -1,5 +1,5 @@
-//! Numerical robustness (issue 4's "Robust geometry"): golden refraction vectors, scale and
-//! translation invariance, self-intersection, NaN rays.
+//! Numerical robustness: golden refraction vectors, scale and translation invariance,
+//! self-intersection, NaN rays.
 
 use glam::{DVec3, Vec3};
 use rayq::render::optics::refract;
@@ -19,7 +19,7 @@ fn angle(t: Vec3, axis: Vec3) -> f64 {
         .to_degrees()
 }
 
-/// Snell: sin θt = η sin θi. Golden values from NUMERICS.md, independently:
+/// Snell: sin θt = η sin θi. Golden values, computed independently:
 /// asin(sin 45° / 1.5) = 28.1255057°, asin(1.5 sin 10°) = 15.0980866°, 1.5 sin 45° > 1 (TIR).
 #[test]
 fn refraction_golden_vectors() {
@@ -50,7 +50,7 @@ fn refraction_golden_vectors() {
     }
 }
 
-/// Issue 4 hard case 1: scaling every length by 2^k gives a bit-identical image.
+/// Scaling every length by 2^k gives a bit-identical image.
 #[test]
 fn scaling_by_powers_of_two_is_bit_identical() {
     let base = render_image(&mixed(64, 48, 1.0, DVec3::ZERO), &RenderOptions::default()).unwrap();
@@ -67,8 +67,8 @@ fn scaling_by_powers_of_two_is_bit_identical() {
     }
 }
 
-/// Issue 4 hard case 2: the scene moved far from the origin renders like the original (camera-
-/// relative f32 data): at most 0.1% of pixels off by more than 1/255.
+/// The scene moved far from the origin renders like the original (camera-relative f32 data):
+/// at most 0.1% of pixels off by more than 1/255.
 #[test]
 fn translation_far_from_the_origin() {
     let base = render_image(&mixed(64, 48, 1.0, DVec3::ZERO), &RenderOptions::default()).unwrap();
@@ -85,8 +85,8 @@ fn translation_far_from_the_origin() {
     }
 }
 
-/// Issue 4 hard case 6: spheres of radius 10^k, k in −4..7, hit from outside at many points;
-/// rays spawned outward never re-hit the sphere, rays spawned inward exit at the analytic chord.
+/// Spheres of radius 10^k, k in −4..7, hit from outside at many points; rays spawned outward
+/// never re-hit the sphere, rays spawned inward exit at the analytic chord.
 #[test]
 fn spawned_rays_never_self_intersect() {
     for k in -4..=7 {
@@ -137,8 +137,8 @@ fn spawned_rays_never_self_intersect() {
     }
 }
 
-/// Issue 4 hard case 7: a shell of radius 1 + δ around a unit sphere; the ray spawned outward
-/// from the inner sphere finds the outer shell at distance δ.
+/// A shell of radius 1 + δ around a unit sphere; the ray spawned outward from the inner sphere
+/// finds the outer shell at distance δ.
 #[test]
 fn thin_gap_is_found() {
     for delta in [1e-2, 1e-3, 1e-4, 1e-5] {
@@ -175,7 +175,7 @@ fn thin_gap_is_found() {
     }
 }
 
-/// Issue 4 hard case 9: NaN and infinite rays miss and never panic.
+/// NaN and infinite rays miss and never panic.
 #[test]
 fn nan_and_infinite_rays_miss() {
     let scene = mixed(8, 8, 1.0, DVec3::ZERO);
@@ -219,8 +219,8 @@ fn reference_rgb(scene: &rayq::scene::Scene) -> Vec<f64> {
         .collect()
 }
 
-/// Issue 4 hard case 4: the eye 1 unit above a sphere of radius 1e6 used as ground. Hit points
-/// lie within a few f32 ulps of the surface, and the image agrees with the f64 reference.
+/// The eye 1 unit above a sphere of radius 1e6 used as ground. Hit points lie within a few f32
+/// ulps of the surface, and the image agrees with the f64 reference.
 #[test]
 fn eye_near_a_huge_sphere() {
     let mut scene = empty(64, 48);
@@ -256,8 +256,8 @@ fn eye_near_a_huge_sphere() {
     assert_eq!(pixels_off(&img, &reference_rgb(&scene)), 0);
 }
 
-/// Issue 4 hard case 5: the eye inside huge spheres used as walls (smallpt's room, radius 1e5):
-/// mirror bounces between the walls never re-hit their own wall.
+/// The eye inside huge spheres used as walls (smallpt's room, radius 1e5): mirror bounces
+/// between the walls never re-hit their own wall.
 #[test]
 fn eye_inside_huge_wall_spheres() {
     let mut scene = empty(64, 48);
@@ -296,8 +296,8 @@ fn eye_inside_huge_wall_spheres() {
     assert!(pixels_off(&img, &reference_rgb(&scene)) * 1000 <= 64 * 48);
 }
 
-/// Issue 4 hard case 10: surface points whose light is barely above the horizon
-/// (0 < N·L < 0.02) are never shadowed by their own sphere.
+/// Surface points whose light is barely above the horizon (0 < N·L < 0.02) are never shadowed
+/// by their own sphere.
 #[test]
 fn shadow_terminator_is_not_falsely_shadowed() {
     let mut scene = empty(8, 8);
@@ -345,8 +345,8 @@ fn shadow_terminator_is_not_falsely_shadowed() {
     assert!(tested > 3000, "{tested}");
 }
 
-/// Issue 4 hard case 12: the eye at the centre of a clear glass sphere sees the scene
-/// undeviated (every eye ray meets the sphere at normal incidence).
+/// The eye at the centre of a clear glass sphere sees the scene undeviated (every eye ray meets
+/// the sphere at normal incidence).
 #[test]
 fn eye_at_the_centre_of_a_glass_sphere() {
     let outside = crate::scenes::model1(64, 48);
@@ -366,8 +366,8 @@ fn eye_at_the_centre_of_a_glass_sphere() {
     assert_eq!(pixels_off(&b, &reference_rgb(&inside)), 0);
 }
 
-/// Issue 4 hard case 14: shininess 1e4 and 0, a light exactly on a surface, a sphere touching
-/// the plane: finite pixels that agree with the reference.
+/// Shininess 1e4 and 0, a light exactly on a surface, a sphere touching the plane: finite
+/// pixels that agree with the reference.
 #[test]
 fn extreme_materials_and_touching_geometry() {
     let mut scene = crate::scenes::model1(64, 48);
@@ -384,7 +384,7 @@ fn extreme_materials_and_touching_geometry() {
     assert!(pixels_off(&img, &reference_rgb(&scene)) * 1000 <= 64 * 48);
 }
 
-/// Issue 4 hard case 8: grazing and parallel rays on a tilted plane, origins on the plane.
+/// Grazing and parallel rays on a tilted plane, origins on the plane.
 #[test]
 fn grazing_and_parallel_rays_on_a_tilted_plane() {
     use rayq::render::plane;
@@ -412,10 +412,10 @@ fn grazing_and_parallel_rays_on_a_tilted_plane() {
     }
 }
 
-/// Hard case 3: a small sphere far away (radius / distance = 1e-4). Rays aimed across its
-/// silhouette must be classified hit or miss exactly as an f64 solution of the same f32 ray
-/// says, outside a band of a few ulps around the silhouette; the naive f32 quadratic
-/// (`b² − c`) fails this badly, which shows the test can fail.
+/// A small sphere far away (radius / distance = 1e-4). Rays aimed across its silhouette must be
+/// classified hit or miss exactly as an f64 solution of the same f32 ray says, outside a band
+/// of a few ulps around the silhouette; the naive f32 quadratic (`b² − c`) fails this badly,
+/// which shows the test can fail.
 #[test]
 fn small_far_sphere_silhouette() {
     let (distance, radius) = (1.0e4f32, 1.0f32);

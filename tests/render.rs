@@ -229,8 +229,7 @@ fn total_internal_reflection_at_a_known_angle() {
     }
 }
 
-/// PSNR ≥ 50 dB against the reference (issue 3), and at most 0.1% of pixels off by more than
-/// 1/255 (issue 4).
+/// PSNR ≥ 50 dB against the reference, and at most 0.1% of pixels off by more than 1/255.
 fn assert_matches_reference(scene: &rayq::scene::Scene) {
     let (fast, oracle) = (as_f64(&quick(scene)), reference_f64(scene));
     let p = psnr(&fast, &oracle);
@@ -761,7 +760,7 @@ fn fixed_epsilon_overrides_auto() {
 ///
 /// Depth 2: between small convex mirrors each bounce magnifies a position error by about
 /// 2·distance/radius (≈ 20 here), so f32 and f64 paths legitimately part after a few bounces
-/// (at depth 5, 77 pixels differed, each traced to such a divergence, not to a wrong hit).
+/// without any wrong hit.
 #[test]
 fn many_spheres_match_the_reference() {
     let mut scene = model1(96, 72);

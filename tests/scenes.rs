@@ -1,4 +1,4 @@
-//! Scenes built in Rust for the tests (there is no parser yet): model1, model2 and small helpers.
+//! Scenes built in Rust for the tests, without the front end: model1, model2 and small helpers.
 
 use glam::DVec3;
 use rayq::scene::{
@@ -167,8 +167,8 @@ pub fn model2(width: u32, height: u32) -> Scene {
     scene
 }
 
-/// Issue 4's scale-invariance scene: glass, mirror and diffuse spheres over a plane and a point
-/// light without distance attenuation, every length multiplied by `scale`.
+/// The scale-invariance scene: glass, mirror and diffuse spheres over a plane and a point light
+/// without distance attenuation, every length multiplied by `scale`.
 pub fn mixed(width: u32, height: u32, scale: f64, shift: DVec3) -> Scene {
     let mut scene = model2(width, height);
     scene.settings.epsilon = Epsilon::Auto;

@@ -5,7 +5,7 @@
 //! depth-first, then collapsed into a 4-wide tree whose nodes hold their children's boxes one SIMD
 //! lane each (Dammertz, Hanika, Keller 2008, "Shallow Bounding Volume Hierarchies for Fast SIMD
 //! Ray Tracing of Incoherent Rays"; Embree's BVH4): one node visit tests four boxes with the
-//! same instructions the binary tree spent on one. Boxes are f32, rounded outward from f64, and
+//! same instructions a binary tree spends on one. Boxes are f32, rounded outward from f64, and
 //! the slab test widens its far distance by `1 + 2γ(3)` (pbrt-v4 `Bounds3::IntersectP`), so a box
 //! never rejects a ray that hits its contents. Every quantity is a ratio or a comparison of
 //! lengths, so the tree of a scene scaled by 2^k is the same tree.
@@ -191,8 +191,8 @@ struct Pending {
     enter: f32,
 }
 
-/// The traversal's stack, kept by the caller so that it is not re-initialised per ray
-/// (zeroing it per ray measured 6% of model1's render time).
+/// The traversal's stack, kept by the caller so that its [`STACK`] entries are not zeroed again
+/// for every ray.
 #[derive(Clone, Debug)]
 pub struct TraversalStack([Pending; STACK]);
 
@@ -286,7 +286,7 @@ impl Bvh {
         loop {
             let node = &self.nodes[current];
             let (mut mask, enter) = ray.hits4(node, limit);
-            // As an array: indexing the vector by a variable lane went through a jump table.
+            // As an array: indexing the vector by a variable lane goes through a jump table.
             let enter = enter.to_array();
             // The children met. Near first: nearest last, so that it is popped first (an
             // insertion sort of at most four; equal distances keep lane order, so the order is

@@ -23,8 +23,8 @@ pub fn sample_offset(index: u32) -> (f64, f64) {
 }
 
 /// The fractional part of a non-negative `x` below 2^63. A cast instead of `f64::fract`, which
-/// is a libm `trunc` call on baseline x86-64 (2% of a plain render); a signed one, which is one
-/// instruction where the unsigned one is a branchy sequence (40 instructions per eye ray).
+/// is a libm `trunc` call on baseline x86-64; a signed one, which is one instruction where the
+/// unsigned one is a branchy sequence.
 #[inline]
 fn frac(x: f64) -> f64 {
     x - (x as i64) as f64
@@ -48,7 +48,7 @@ impl PinholeCamera {
     /// The camera for an image of `width × height` pixels.
     ///
     /// `forward = normalize(look_at − eye)`, `right = normalize(forward × up)`,
-    /// `up' = right × forward` (issue 3).
+    /// `up' = right × forward` (the basis of GLU's `gluLookAt`).
     pub fn new(camera: &Camera, width: u32, height: u32) -> Self {
         let forward = (camera.look_at - camera.eye).normalize();
         let right = forward.cross(camera.up).normalize();

@@ -20,8 +20,8 @@ pub const FIXED_ONE: f64 = 4_294_967_296.0;
 
 /// A contribution in fixed point: rounded to the nearest 2^-32 (halves up); negative and NaN
 /// give 0, values from 2^31 up saturate (Rust's float-to-int casts truncate and saturate).
-/// Adding ½ before truncating avoids a libm `round` call per channel (3% of model1's time), and
-/// the signed conversion is one instruction where an unsigned one is a branchy sequence.
+/// Adding ½ before truncating avoids a libm `round` call per channel, and the signed
+/// conversion is one instruction where an unsigned one is a branchy sequence.
 #[inline]
 pub fn to_fixed(x: f32) -> u64 {
     ((f64::from(x) * FIXED_ONE + 0.5) as i64).max(0) as u64
@@ -56,8 +56,8 @@ impl Image {
         [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
     }
 
-    /// 8-bit RGB: clamped to [0, 1], scaled by 255 and rounded; no gamma (issue 3: like OpenGL's
-    /// frame buffer).
+    /// 8-bit RGB: clamped to [0, 1], scaled by 255 and rounded; no gamma (like OpenGL 2.1's
+    /// fixed-function frame buffer).
     pub fn to_rgb8(&self) -> Vec<u8> {
         self.rgb.iter().map(|&v| to_u8(v)).collect()
     }
@@ -72,7 +72,7 @@ fn channel(sum: u64, scale: f64) -> f32 {
 }
 
 /// One channel to 8 bits: clamp to [0, 1] (NaN to 0), scale, round half up (`+ ½` and
-/// truncate: `f32::round` is a libm call on baseline x86-64, 30 ms for a 1080p image).
+/// truncate: `f32::round` is a libm call on baseline x86-64).
 #[inline]
 pub fn to_u8(v: f32) -> u8 {
     let c = if v > 0.0 { v.min(1.0) } else { 0.0 };

@@ -1,7 +1,7 @@
 //! The ray-queue integrator: Whitted ray tracing unrolled into two circular queues per worker.
 //!
 //! Each worker renders whole tiles, repeating these verbs (the shape of pbrt-v4's wavefront
-//! integrator, issue 3's design):
+//! integrator):
 //! 1. feed eye rays into the object queue as room allows;
 //! 2. pop an object ray and find its nearest hit (a miss adds `w ⊙ background`);
 //! 3. add the immediately available colour `w ⊙ (emission + ambient_global ⊙ ambient_m +
@@ -39,9 +39,8 @@ const CANCEL_POLL: u32 = 256;
 ///
 /// In this field order (`repr(C)` keeps it) the three vectors start 16 bytes apart, so that
 /// reading one never straddles two of the 16-byte stores that copied the ray out of the queue:
-/// such a load cannot be forwarded from the stores and waits for them to retire. In a perf
-/// profile of model1 the stalled load drew 8% of `trace_object`'s samples, some 2% of the
-/// render; the ray is 80 bytes either way.
+/// such a load cannot be forwarded from the stores and waits for them to retire. The ray is 80
+/// bytes either way.
 #[derive(Clone, Copy, Debug)]
 #[repr(C)]
 struct ObjectRay {
@@ -145,8 +144,9 @@ pub(crate) fn render(
         .map_err(|e| RenderError::ThreadPool(e.to_string()))?;
     let samples = s.samples.max(1);
     // One worker (one pair of queues) per thread, taking the next tile until none is left. A
-    // tile's pixels depend only on the tile, so which thread renders it does not matter; rayon's
-    // adaptive splitting made a worker, and allocated its queues, some ten times per thread.
+    // tile's pixels depend only on the tile, so which thread renders it does not matter. A
+    // broadcast makes each worker, and allocates its queues, once per thread, where rayon's
+    // adaptive splitting would make one per split.
     let next_tile = AtomicUsize::new(0);
     let per_thread = pool.broadcast(|_| {
         let mut worker = Worker::new(&prepared, &shared, options.queue_capacity, samples);
@@ -279,7 +279,7 @@ impl<'a> Worker<'a> {
         let pixel = (i / samples) as u32;
         let sample = (i % samples) as u32;
         let (lx, ly) = (pixel % self.tile.w, pixel / self.tile.w);
-        // Normalised in f32: an f64 square root and division per eye ray measured 10%.
+        // Normalised in f32, which is cheaper than an f64 square root and division per eye ray.
         let d = self
             .scene
             .camera

@@ -1,6 +1,6 @@
 //! Lights in the queue renderer: OpenGL fixed-function attenuation, spot cone and Blinn-Phong.
 //!
-//! The equation (issue 3; the OpenGL 2.1 specification §2.14.1, "Lighting"): positional lights
+//! The equation (the OpenGL 2.1 specification §2.14.1, "Lighting"): positional lights
 //! attenuate by `1/(kc + kl·d + kq·d²)`; a spot light contributes 0 outside its cone and
 //! `max(dir_to_point·axis, 0)^exponent` inside; directional lights have `att = spot = 1`.
 
@@ -42,11 +42,10 @@ pub struct PreparedLight {
 /// Whole exponents, the usual case (OpenGL takes any value in [0, 128] for both, and scenes
 /// mostly give whole numbers), are done by square-and-multiply, inline: `powf` is a libm call,
 /// and around it the caller must save every live vector register (all are caller-saved in the
-/// System V ABI); on model1 the call and its spills were 4% of the render. The result is within
-/// γ(n − 1) ≈ `(n − 1)·u` relative of the exact power (u = 2^-24: each multiply adds a rounding,
-/// and each squaring doubles the error already there), 3.5e-6 for n = 60. That is far below
-/// what an 8-bit channel shows; the unit test checks the bound, and the reference renderer's
-/// f64 `powf` the images.
+/// System V ABI). The result is within γ(n − 1) ≈ `(n − 1)·u` relative of the exact power
+/// (u = 2^-24: each multiply adds a rounding, and each squaring doubles the error already
+/// there), 3.5e-6 for n = 60. That is far below what an 8-bit channel shows; the unit test
+/// checks the bound, and the reference renderer's f64 `powf` the images.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Exponent {
     /// A whole exponent up to [`Exponent::MAX_WHOLE`].

@@ -1,13 +1,14 @@
 //! The renderers: the ray-queue raytracer and its f64 reference, plus film and image output.
 //!
-//! The fast renderer follows issue 3's design: two fixed-capacity circular queues per worker (object
-//! rays, light rays), rays carrying their pixel and an RGB weight and adding weighted contributions
-//! straight into an order-independent fixed-point [`Film`]. Its geometry is camera-relative f32 data
-//! ([`prepared`]) intersected with the robust formulas of issue 4 (`shared/NUMERICS.md`).
+//! The fast renderer is shaped like pbrt-v4's wavefront integrator: two fixed-capacity circular
+//! queues per worker (object rays, light rays), rays carrying their pixel and an RGB weight and
+//! adding weighted contributions straight into an order-independent fixed-point [`Film`].
+//! Its geometry is camera-relative f32 data ([`prepared`]) intersected with robust formulas
+//! (Haines et al., Ray Tracing Gems ch. 7, for spheres; pbrt-v4's `OffsetRayOrigin` for spawning).
 //! [`mod@reference`] is the deliberately simple recursive f64 oracle the tests compare it against.
 
 // `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it is true for NaN, so a NaN value
-// takes the "miss"/"reject" branch (NUMERICS.md: write comparisons so that NaN fails them).
+// takes the "miss"/"reject" branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 #![warn(missing_docs)]
 
@@ -48,9 +49,8 @@ pub struct RenderOptions {
 }
 
 /// The default queue capacity: 4096 object rays (80 bytes each) plus 4096 light rays (48 bytes)
-/// is about 0.5 MiB per worker, so a worker's queues stay in its core's L2 cache. Measured on
-/// model1 at 1920×1080, one thread, a busy machine: capacity 64 → 471 ms, 512 → 430 ms,
-/// 4096 → 426 ms, 32768 → 476 ms.
+/// is about 0.5 MiB per worker, so a worker's queues stay in its core's L2 cache; much smaller
+/// or much larger queues render more slowly.
 pub const DEFAULT_QUEUE_CAPACITY: usize = 4096;
 
 /// The largest queue capacity used (2^20 rays, about 130 MiB per worker); larger requests are

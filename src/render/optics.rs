@@ -11,8 +11,8 @@ pub fn reflect(d: Vec3, n: Vec3) -> Vec3 {
 /// The refracted direction of the unit direction `d` through a surface with unit normal `n`
 /// (either orientation), with `eta = n1/n2`; `None` on total internal reflection.
 ///
-/// Snell's law in vector form (NUMERICS.md; pbrt-v4 `Refract`): with `n_f` facing the incoming
-/// ray, `cos_i = −d·n_f`, `k = 1 − η²(1 − cos_i²)`; `k < 0` is total internal reflection, else
+/// Snell's law in vector form (pbrt-v4 `Refract`): with `n_f` facing the incoming ray,
+/// `cos_i = −d·n_f`, `k = 1 − η²(1 − cos_i²)`; `k < 0` is total internal reflection, else
 /// `t = η·d + (η·cos_i − √k)·n_f`.
 #[inline]
 pub fn refract(d: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {

@@ -88,8 +88,8 @@ impl From<ImageError> for OutputError {
     }
 }
 
-/// Something [`write_image`] can write: an [`Image`], or a [`Film`] directly (which skips the
-/// intermediate f32 image for 8-bit formats: on a 1080p PNG that copy was half the write time).
+/// Something [`write_image`] can write: an [`Image`], or a [`Film`] directly (which skips
+/// copying the whole picture into an intermediate f32 image for 8-bit formats).
 pub trait Picture {
     /// Width and height in pixels.
     fn size(&self) -> (u32, u32);

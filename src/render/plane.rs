@@ -1,8 +1,8 @@
 //! Ray/plane intersection for the queue renderer: f32 data, f64 arithmetic, NaN-safe.
 //!
-//! `t = (offset − n·o) / (n·d)` (NUMERICS.md). A ray parallel to the plane (`n·d = ±0`) or a NaN
-//! `t` is a miss, never a NaN hit; hit points are re-projected onto the plane because for tilted
-//! planes the raw `o + t·d` lies below it about half the time.
+//! `t = (offset − n·o) / (n·d)`. A ray parallel to the plane (`n·d = ±0`) or a NaN `t` is a
+//! miss, never a NaN hit; hit points are re-projected onto the plane because for tilted planes
+//! the raw `o + t·d` lies below it about half the time.
 
 use glam::{DVec3, Vec3};
 

@@ -1,7 +1,7 @@
 //! The queue renderer's scene: the [`Scene`] translated in f64 so the eye is the origin, then
 //! stored in f32, with spheres in BVH order as structure-of-arrays.
 //!
-//! Camera-relative coordinates (issue 4; NUMERICS.md "Large coordinates") make a scene 1e7 units
+//! Camera-relative coordinates (pbrt-v4's "camera-world" rendering space) make a scene 1e7 units
 //! from the origin render like the same scene at the origin: f32 rounds positions to ulp(|x|),
 //! and after the translation |x| is the distance from the eye, not from the world origin.
 
@@ -379,8 +379,8 @@ impl PreparedScene {
         let ray = BoxRay::new(o, d);
         let group_ray = GroupRay::new(o, d);
         self.bvh
-            // Inlined into the walk: as a call, the leaf test reloaded the ray from memory and the
-            // walk spilled its registers around it.
+            // Inlined into the walk: as a call, the leaf test would reload the ray from memory and
+            // the walk would spill its registers around it.
             .traverse(
                 &ray,
                 t_max as f32,
@@ -451,7 +451,7 @@ impl PreparedScene {
         }
         let limit = f64::from(t_max);
         // The ray goes to f64 at each exact test rather than up front, as most light rays meet
-        // none (model1: 0.7% fewer instructions; the compiler still hoists part of it).
+        // none (the compiler still hoists part of it).
         let mut t = 1.0f32;
         let mut cross = |transparency: f32| {
             if !(transparency > 0.0) {
@@ -514,8 +514,8 @@ pub const NO_OBJECT: u32 = u32::MAX;
 
 /// Whether every component of the ray is finite: `x · 0` is 0 for a finite `x` and NaN for an
 /// infinite or NaN one, so every lane of `o·0 + d·0` is 0 exactly when all are finite. In
-/// vector registers: the same sum in scalar code took 20 instructions a ray, six `is_finite`
-/// tests more, with a branch on each component's bits.
+/// vector registers, where scalar code would need six `is_finite` tests, with a branch on each
+/// component's bits.
 #[inline(always)]
 fn finite_ray(o: Vec3, d: Vec3) -> bool {
     let zero = Vec3A::from(o) * 0.0 + Vec3A::from(d) * 0.0;

@@ -6,8 +6,8 @@
 //! It avoids self-intersection without any offset, by geometry: a secondary ray starts exactly
 //! at the hit point and knows the object it leaves. A ray leaving a plane never meets it again; a
 //! ray leaving a sphere outwards never meets it again, and one going inwards meets it only at
-//! the far root. (A relative offset of 2^-40·|p| was tried first and failed: near-grazing hits,
-//! where the textbook root loses precision, re-hit their own sphere.)
+//! the far root. (A small relative offset would not do: near-grazing hits, where the textbook
+//! root loses precision, would re-hit their own sphere.)
 
 use glam::DVec3;
 
@@ -246,7 +246,7 @@ impl Tracer<'_> {
                 }
                 (n1, self.ior(&inner))
             };
-            // Snell's law (NUMERICS.md): k < 0 is total internal reflection.
+            // Snell's law in vector form (pbrt-v4 `Refract`): k < 0 is total internal reflection.
             let eta = n1 / n2;
             let cos_i = -d.dot(n_f);
             let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);

@@ -4,7 +4,8 @@
 //! Ray/Sphere Intersection", Haines, Günther, Akenine-Möller 2019): the discriminant from the
 //! perpendicular offset (Hearn & Baker) and the near root as `c/q`. It is evaluated in f64 from
 //! the f32 inputs because f32 still cancels catastrophically in `c = f·f − r²` when the ray starts
-//! near a huge sphere (`shared/NUMERICS.md`); in f64, `f = o − center` is exact for f32 inputs.
+//! near a huge sphere, which the stable form does not cure (in f64, `f = o − center` is exact
+//! for f32 inputs).
 //! Every comparison is written so that NaN fails it: rays with NaN or infinite components miss.
 
 use glam::{DVec3, Vec3, Vec4};
@@ -131,8 +132,7 @@ const FILTER_BOUND: f32 = gamma32(64);
 /// Spheres wholly behind the origin are not dropped here. The box test before the leaf culls
 /// most of them (except in a tree of one leaf, which has no box test), and the exact tests
 /// reject the rest: [`crosses`] on the sign of `f·d`, [`nearest`] on the signs of the roots. A
-/// second mask for them cost more than the exact tests it saved: model1 takes 1.4% fewer
-/// instructions without it.
+/// second mask for them would cost more than the exact tests it saves.
 #[inline(always)]
 pub fn candidates(ray: &GroupRay, group: &SphereGroup) -> u32 {
     let fx = ray.o[0] - group.cx;
@@ -171,8 +171,8 @@ pub(crate) const fn gamma64(n: u32) -> f64 {
     nu / (1.0 - nu)
 }
 
-/// The hit point at `t`, re-projected onto the sphere in f64 (`p = c + r·normalize(p − c)`,
-/// NUMERICS.md), then rounded to f32.
+/// The hit point at `t`, re-projected onto the sphere in f64 (`p = c + r·normalize(p − c)`, as
+/// pbrt-v4's `Sphere` refines its hit), then rounded to f32.
 ///
 /// Error bound: rounding to f32 moves each component by at most `u·|p_i|`; the f64 re-projection
 /// adds a few ulps of `|c| + r` at f64 precision. We take `γ32(4)·|p_i|` plus

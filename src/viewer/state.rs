@@ -37,7 +37,7 @@ impl Scale {
 }
 
 /// The most pixels on a side the viewer renders, so a typo in the panel cannot ask for a film of
-/// many gigabytes (the film takes 24 bytes a pixel).
+/// many gigabytes (the film takes 12 bytes a pixel: three f32 channels).
 pub const MAX_SIDE: u32 = 8192;
 
 /// The most samples per pixel the panel allows; beyond this the preview is no longer interactive.
@@ -49,7 +49,7 @@ pub const MAX_DEPTH: u32 = 64;
 
 /// Default rays per worker between preview updates: small enough that the first preview of a
 /// 640×360 frame appears after a few milliseconds, large enough that publishing tiles costs
-/// nothing measurable. Picked by measuring model1 (see `examples/view_timing.rs`).
+/// nothing measurable (`examples/view_timing.rs` measures both on model1).
 pub const DEFAULT_RAYS_PER_UPDATE: u64 = 1 << 15;
 
 /// What the "Raytracer" panel edits. It overrides the scene file's `render { }` block.
