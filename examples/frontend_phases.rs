@@ -1,14 +1,14 @@
 //! Times the front-end phases separately on a generated scene (a profiling aid).
 //! `cargo run --release --example frontend_phases -- FILE [lex|parse|compile] [RUNS]`
 //!
-//! With a phase, runs only that phase (for `valgrind --tool=callgrind`); `lex` uses the lexer
-//! as the parser's fast path does (with its fused tokens). `RAYON_NUM_THREADS=1` keeps the
-//! parse on one thread.
+//! With a phase, runs only that phase (for `valgrind --tool=callgrind`): `lex` runs the plain
+//! path's lexer over the whole file, `parse` the parser (fast path and plain path), `compile`
+//! everything.
 
 use std::time::Instant;
 
 fn lex(text: &str) -> usize {
-    let mut lexer = rayq::syntax::lexer::Lexer::fused(text);
+    let mut lexer = rayq::syntax::lexer::Lexer::new(text, 0);
     let mut n = 0usize;
     while lexer.next_token(&mut |_| {}).is_some() {
         n += 1;
@@ -17,9 +17,9 @@ fn lex(text: &str) -> usize {
 }
 
 fn parse(text: &str) -> usize {
-    let mut diags = rayq::diag::Diagnostics::default();
     let mut items = 0usize;
-    rayq::syntax::parse_items(text, &mut diags, |chunk| items += chunk.len());
+    let mut trivia = rayq::syntax::Trivia::default();
+    rayq::syntax::parse_items(text, &mut |_| {}, &mut trivia, |_| items += 1);
     items
 }
 

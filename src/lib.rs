@@ -8,6 +8,8 @@
 pub mod check;
 pub mod cli;
 pub mod diag;
+pub mod emit;
+pub mod limits;
 pub mod lower;
 pub mod render;
 pub mod scene;
@@ -61,9 +63,13 @@ pub fn compile(source: &Source, options: &CompileOptions) -> Compiled {
     let mut diagnostics = Diagnostics::with_cap(options.cap);
     let mut checker = Checker::new(options.limits, options.cap);
     checker.expect_source_len(source.text().len());
-    syntax::parse_items(source.text(), &mut diagnostics, |items| {
-        checker.check_items(items)
-    });
+    let mut trivia = syntax::Trivia::default();
+    syntax::parse_items(
+        source.text(),
+        &mut |error| diagnostics.syntax(error.diag()),
+        &mut trivia,
+        |item| checker.check_item(&item),
+    );
     let (checked, check_diags) = checker.finish(diagnostics.has_syntax_errors());
     diagnostics.absorb(check_diags);
     let scene = (!diagnostics.has_errors()).then(|| lower::lower(checked));

@@ -1,8 +1,11 @@
-//! The render-ready scene: what lowering produces and the renderers consume.
+//! The render-ready scene: what lowering produces and the renderers consume, and every default.
 //!
 //! Everything here is evaluated, resolved and valid by construction: numbers are f64, materials
 //! are referred to by index, there are no names and no source spans. The renderer decides its own
 //! precision (the queue renderer translates to camera-relative f32; the reference stays in f64).
+//!
+//! The defaults are the constants below, the one place that says what an unset property means:
+//! the checker's block declarations, the documentation test and the viewer read them from here.
 
 use glam::DVec3;
 
@@ -55,25 +58,31 @@ pub struct RenderSettings {
     pub refractions: bool,
 }
 
+/// The documented defaults of the `render { }` block (docs/language.md).
+pub const DEFAULT_SETTINGS: RenderSettings = RenderSettings {
+    width: 800,
+    height: 600,
+    samples: 1,
+    max_depth: 5,
+    cutoff: 1.0 / 255.0,
+    epsilon: Epsilon::Auto,
+    background: DVec3::ZERO,
+    ambient: DVec3::splat(0.2),
+    lighting: true,
+    shadows: true,
+    reflections: true,
+    refractions: true,
+};
+
 impl Default for RenderSettings {
-    /// The documented defaults of the `render { }` block (docs/language.md).
     fn default() -> Self {
-        RenderSettings {
-            width: 800,
-            height: 600,
-            samples: 1,
-            max_depth: 5,
-            cutoff: 1.0 / 255.0,
-            epsilon: Epsilon::Auto,
-            background: DVec3::ZERO,
-            ambient: DVec3::splat(0.2),
-            lighting: true,
-            shadows: true,
-            reflections: true,
-            refractions: true,
-        }
+        DEFAULT_SETTINGS
     }
 }
+
+/// The fixed epsilon offered where `auto` is switched off (the viewer's panel): small against
+/// scenes of unit scale, large against f32 rounding there.
+pub const FIXED_EPSILON: f64 = 1e-4;
 
 /// How far secondary rays start from the surface they leave.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -97,15 +106,18 @@ pub struct Camera {
     pub fov: f64,
 }
 
+/// The camera used when a scene has none (documented in docs/language.md), and the default of
+/// `up` and `fov`.
+pub const DEFAULT_CAMERA: Camera = Camera {
+    eye: DVec3::new(0.0, 0.0, -10.0),
+    look_at: DVec3::ZERO,
+    up: DVec3::Y,
+    fov: 45.0,
+};
+
 impl Default for Camera {
-    /// The camera used when a scene has none (documented in docs/language.md).
     fn default() -> Self {
-        Camera {
-            eye: DVec3::new(0.0, 0.0, -10.0),
-            look_at: DVec3::ZERO,
-            up: DVec3::Y,
-            fov: 45.0,
-        }
+        DEFAULT_CAMERA
     }
 }
 
@@ -130,20 +142,22 @@ pub struct Material {
     pub ior: f64,
 }
 
+/// OpenGL's default material (ambient 0.2, diffuse 0.8, no specular, no emission), opaque, not
+/// reflective, ior 1: what an object without `material` gets, and every property's default.
+pub const DEFAULT_MATERIAL: Material = Material {
+    ambient: DVec3::splat(0.2),
+    diffuse: DVec3::splat(0.8),
+    specular: DVec3::ZERO,
+    emission: DVec3::ZERO,
+    shininess: 0.0,
+    reflectivity: 0.0,
+    transparency: 0.0,
+    ior: 1.0,
+};
+
 impl Default for Material {
-    /// OpenGL's default material (ambient 0.2, diffuse 0.8, no specular, no emission), opaque,
-    /// not reflective, ior 1.
     fn default() -> Self {
-        Material {
-            ambient: DVec3::splat(0.2),
-            diffuse: DVec3::splat(0.8),
-            specular: DVec3::ZERO,
-            emission: DVec3::ZERO,
-            shininess: 0.0,
-            reflectivity: 0.0,
-            transparency: 0.0,
-            ior: 1.0,
-        }
+        DEFAULT_MATERIAL
     }
 }
 
@@ -183,6 +197,25 @@ pub struct Light {
     pub diffuse: Rgb,
     /// Specular intensity.
     pub specular: Rgb,
+}
+
+impl Light {
+    /// Default position of point and spot lights.
+    pub const POSITION: DVec3 = DVec3::ZERO;
+    /// Default ambient intensity (OpenGL's, for every light).
+    pub const AMBIENT: DVec3 = DVec3::ZERO;
+    /// Default diffuse intensity: white, as OpenGL gives `GL_LIGHT0` (here every light).
+    pub const DIFFUSE: DVec3 = DVec3::ONE;
+    /// Default specular intensity: white, as for `GL_LIGHT0`.
+    pub const SPECULAR: DVec3 = DVec3::ONE;
+    /// Default attenuation `(kc, kl, kq)`: no fall-off.
+    pub const ATTENUATION: DVec3 = DVec3::X;
+    /// Default direction of spot and directional lights: OpenGL's spot direction (0, 0, -1).
+    pub const DIRECTION: DVec3 = DVec3::NEG_Z;
+    /// Default spot cutoff: 180, no cone (OpenGL's rule).
+    pub const CUTOFF: f64 = 180.0;
+    /// Default spot exponent.
+    pub const EXPONENT: f64 = 0.0;
 }
 
 /// The three kinds of light.

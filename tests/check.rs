@@ -5,7 +5,7 @@
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use rayq::diag::{Code, Severity, Style, render_all_human, render_json};
+use rayq::diag::{Code, Severity, Style, render_all_human, render_human, render_json};
 use rayq::source::Source;
 use rayq::{CompileOptions, compile};
 
@@ -110,9 +110,14 @@ fn malformed_files_give_their_diagnostics() {
             );
             covered.insert(code.clone());
         }
-        // An error file never yields a scene; a warnings-only file still does.
-        let any_error = diags.iter().any(|d| d.severity == Severity::Error);
-        assert_eq!(compiled.scene.is_none(), any_error, "{}", path.display());
+        // A file whose problems are all warnings still renders.
+        if diags.iter().all(|d| d.severity == Severity::Warning) {
+            let mut scene = compiled.scene.clone().expect("only warnings: a scene");
+            (scene.settings.width, scene.settings.height) = (8, 6);
+            let image = rayq::render::render_image(&scene, &Default::default())
+                .unwrap_or_else(|e| panic!("{}: {e:?}", path.display()));
+            assert_eq!((image.width, image.height), (8, 6));
+        }
         let rendered = format!(
             "{}\n---\n{}",
             source.text().replace('\u{FFFD}', "?"),
@@ -301,5 +306,65 @@ fn json_value(it: &mut std::iter::Peekable<std::str::Chars<'_>>) -> Json {
             }
             Json::Num(s.parse().unwrap_or_else(|_| panic!("bad number {s:?}")))
         }
+    }
+}
+
+/// The line and column miette's header shows for a rendered diagnostic: `[name:L:C]`.
+fn header_position(rendered: &str) -> (usize, usize) {
+    let at = rendered.find("─[").expect("a header") + "─[".len();
+    let inside = &rendered[at..at + rendered[at..].find(']').unwrap()];
+    let mut parts = inside.rsplitn(3, ':');
+    let column = parts.next().unwrap().parse().unwrap();
+    let line = parts.next().unwrap().parse().unwrap();
+    (line, column)
+}
+
+/// One convention for positions: lines end at LF, CRLF or a lone CR; columns count characters.
+/// The human report and JSON agree, on long lines too. Expected positions counted by hand.
+#[test]
+fn human_and_json_positions_agree() {
+    let long = format!(
+        "{}sphere {{ center: (0, 0, 0), radius: 0 }}",
+        " ".repeat(5000)
+    );
+    let cases: Vec<(String, (usize, usize))> = vec![
+        // `/*é*/` is 5 characters (6 bytes), then 34 characters up to the `0`.
+        ("/*é*/sphere { center: (0,0,0), radius: 0 }".into(), (1, 40)),
+        // A lone CR ends line 1.
+        (
+            "light point { }\rsphere { center: (0,0,0), radius: 0 }".into(),
+            (2, 35),
+        ),
+        (
+            "light point { }\r\nsphere { center: (0,0,0), radius: 0 }".into(),
+            (2, 35),
+        ),
+        // A tab is one column.
+        ("\tsphere { center: (0,0,0), radius: 0 }".into(), (1, 36)),
+        // Past 4 KB of line (5000 spaces, then 36 characters up to the `0`): the header shows
+        // the label, not the start of the clipped piece.
+        (long.clone(), (1, 5037)),
+        ("😀😀 sphere { center: (0,0,0), radius: 0 }".into(), (1, 38)),
+    ];
+    for (text, expected) in cases {
+        let source = Source::new("p.scene", text.as_str());
+        let compiled = compile(&source, &CompileOptions::default());
+        let diag = compiled
+            .diagnostics
+            .iter()
+            .find(|d| d.code == Code::OutOfRange)
+            .expect("radius: 0 is out of range");
+        let json = parse_json(&render_json(diag, &source));
+        let Some(Json::Arr(labels)) = json.get("labels") else {
+            panic!()
+        };
+        let number = |key: &str| match labels[0].get(key) {
+            Some(Json::Num(n)) => *n as usize,
+            other => panic!("{key}: {other:?}"),
+        };
+        let from_json = (number("line"), number("column"));
+        let human = render_human(diag, &source, Style::Plain);
+        assert_eq!(from_json, expected, "{text:?}");
+        assert_eq!(header_position(&human), expected, "{human}");
     }
 }

@@ -101,11 +101,16 @@ fn dump_scene_shows_what_loops_made() {
                for i in 0..3 { sphere { center: (i * 2, 0, 0), radius: 0.5 } }";
     let (status, out, err) = rayq(&["check", "--dump", "scene", "-"], src);
     assert_eq!(status, 0, "{err}");
-    assert_eq!(out.matches("sphere center").count(), 3, "{out}");
+    assert_eq!(out.matches("sphere {").count(), 3, "{out}");
     assert!(
-        out.contains("sphere center [4.0, 0.0, 0.0] radius 0.5"),
+        out.contains("sphere { center: (4, 0, 0), radius: 0.5, material: m0 }"),
         "{out}"
     );
+    // Written in the scene language: it reads back to the same scene.
+    let (status, again, err) = rayq(&["check", "--dump", "scene", "-"], &out);
+    assert_eq!(status, 0, "{err}");
+    assert_eq!(again, out);
+    assert!(out.contains("light point { position: (0, 5, 0), ambient: rgb(0), diffuse: rgb(1)"));
 }
 
 #[test]

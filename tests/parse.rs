@@ -1,9 +1,15 @@
 //! The parser on every construct of the language, and its recovery from broken input.
 
-use rayq::diag::Code;
-use rayq::syntax::Span;
+use rayq::diag::{Code, Diag};
+use rayq::source::Span;
 use rayq::syntax::ast::{BinOp, BlockKind, ExprKind, Item, ItemKind};
-use rayq::syntax::parse;
+
+/// The items and the syntax diagnostics of a source.
+fn parse(src: &str) -> (Vec<Item<'_>>, Vec<Diag>) {
+    let parsed = rayq::syntax::parse(src);
+    let diags = parsed.errors.iter().map(|e| e.diag()).collect();
+    (parsed.items, diags)
+}
 
 fn items(src: &str) -> Vec<Item<'_>> {
     let (items, diags) = parse(src);

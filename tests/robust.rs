@@ -6,22 +6,31 @@ use proptest::prelude::*;
 use rayq::source::Source;
 use rayq::{CompileOptions, compile};
 
-/// Compiles and checks the one invariant every input must satisfy.
+/// Compiles, and checks what every input must give: diagnostics that point into the text and
+/// print, or a scene that renders.
 fn compiles_or_reports(text: &str) {
     let source = Source::new("p.scene", text);
     let compiled = compile(&source, &CompileOptions::default());
-    assert_eq!(
-        compiled.scene.is_some(),
-        !compiled.diagnostics.has_errors(),
-        "a scene exactly when there are no errors"
-    );
-    // Printing every diagnostic must not panic either (spans within the source).
     for diag in compiled.diagnostics.iter() {
-        for label in &diag.labels {
-            assert!(label.span.end as usize <= text.len());
+        // Every error says where it is; every label lies on characters of the text.
+        if diag.severity == rayq::diag::Severity::Error {
+            assert!(!diag.labels.is_empty(), "{diag:?}");
         }
-        let _ = rayq::diag::render_human(diag, &source, rayq::diag::Style::Plain);
+        for label in &diag.labels {
+            let range = label.span.range();
+            assert!(range.end <= text.len(), "{diag:?}");
+            assert!(text.is_char_boundary(range.start) && text.is_char_boundary(range.end));
+        }
+        // Printing must not panic either.
+        let human = rayq::diag::render_human(diag, &source, rayq::diag::Style::Plain);
+        assert!(human.contains(diag.code.as_str()));
         let _ = rayq::diag::render_json(diag, &source);
+    }
+    if let Some(mut scene) = compiled.scene {
+        // Tiny and shallow: a mutated scene may ask for deep trees of rays.
+        (scene.settings.width, scene.settings.height) = (4, 3);
+        scene.settings.max_depth = scene.settings.max_depth.min(3);
+        assert!(rayq::render::render_image(&scene, &Default::default()).is_ok());
     }
 }
 

@@ -2,6 +2,7 @@
 
 mod check;
 mod cli;
+mod comments;
 mod hard;
 mod numerics;
 mod parse;

@@ -1,41 +1,121 @@
-//! Expression evaluation: operators, builtin functions and their typing, with a diagnostic
-//! (never a panic or a NaN) for every way an expression can go wrong.
+//! The evaluator: expressions to values, with operators and builtin functions typed, and a
+//! diagnostic (never a panic or a NaN) for every way an expression can go wrong.
 
 use glam::DVec3;
 
-use crate::check::Checker;
+use crate::check::error::{CheckError, Domain};
+use crate::check::report::Reporter;
+use crate::check::scope::{Lookup, Names, NotAValue, Scope};
 use crate::check::value::{Value, fmt_num, fmt_vec};
-use crate::diag::{Code, Diag, closest};
-use crate::syntax::Span;
+use crate::diag::closest;
+use crate::source::Span;
 use crate::syntax::ast::{BinOp, Expr, ExprKind, Ident};
 
-/// The builtin functions, for did-you-mean and the documentation test.
-pub const FUNCTIONS: &[&str] = &[
-    "rgb",
-    "sin",
-    "cos",
-    "tan",
-    "asin",
-    "acos",
-    "atan",
-    "atan2",
-    "sqrt",
-    "abs",
-    "exp",
-    "ln",
-    "floor",
-    "ceil",
-    "round",
-    "radians",
-    "degrees",
-    "pow",
-    "min",
-    "max",
-    "mix",
-    "dot",
-    "cross",
-    "normalize",
-    "length",
+/// A builtin function.
+#[derive(Clone, Copy, Debug)]
+pub struct Builtin {
+    /// Its name.
+    pub name: &'static str,
+    /// The argument counts it takes.
+    pub arity: &'static [usize],
+    /// How it is called, for documentation and hover.
+    pub signature: &'static str,
+    /// What it does, in one line.
+    pub doc: &'static str,
+}
+
+const fn builtin(
+    name: &'static str,
+    arity: &'static [usize],
+    signature: &'static str,
+    doc: &'static str,
+) -> Builtin {
+    Builtin {
+        name,
+        arity,
+        signature,
+        doc,
+    }
+}
+
+/// The builtin functions: the one table that calls, did-you-mean, the documentation test and
+/// the language server read.
+pub const BUILTINS: &[Builtin] = &[
+    builtin(
+        "rgb",
+        &[1, 3],
+        "rgb(v) or rgb(r, g, b)",
+        "A colour: a grey from a number, the components of a vector, or three numbers.",
+    ),
+    builtin("sin", &[1], "sin(x)", "Sine of an angle in radians."),
+    builtin("cos", &[1], "cos(x)", "Cosine of an angle in radians."),
+    builtin("tan", &[1], "tan(x)", "Tangent of an angle in radians."),
+    builtin("asin", &[1], "asin(x)", "Arcsine in radians; x in [-1, 1]."),
+    builtin(
+        "acos",
+        &[1],
+        "acos(x)",
+        "Arccosine in radians; x in [-1, 1].",
+    ),
+    builtin("atan", &[1], "atan(x)", "Arctangent in radians."),
+    builtin(
+        "atan2",
+        &[2],
+        "atan2(y, x)",
+        "The angle of the point (x, y) in radians.",
+    ),
+    builtin("sqrt", &[1], "sqrt(x)", "Square root; x ≥ 0."),
+    builtin(
+        "abs",
+        &[1],
+        "abs(x)",
+        "Absolute value of a number, or of each component of a vector.",
+    ),
+    builtin("exp", &[1], "exp(x)", "e to the power x."),
+    builtin("ln", &[1], "ln(x)", "Natural logarithm; x > 0."),
+    builtin("floor", &[1], "floor(x)", "The largest whole number ≤ x."),
+    builtin("ceil", &[1], "ceil(x)", "The smallest whole number ≥ x."),
+    builtin(
+        "round",
+        &[1],
+        "round(x)",
+        "The nearest whole number; halves away from 0.",
+    ),
+    builtin("radians", &[1], "radians(d)", "Degrees to radians."),
+    builtin("degrees", &[1], "degrees(r)", "Radians to degrees."),
+    builtin("pow", &[2], "pow(a, b)", "a to the power b."),
+    builtin(
+        "min",
+        &[2],
+        "min(a, b)",
+        "The smaller of two numbers, vectors or colours (componentwise).",
+    ),
+    builtin(
+        "max",
+        &[2],
+        "max(a, b)",
+        "The larger of two numbers, vectors or colours (componentwise).",
+    ),
+    builtin(
+        "mix",
+        &[3],
+        "mix(a, b, t)",
+        "a + (b − a)·t, for two numbers, vectors or colours.",
+    ),
+    builtin("dot", &[2], "dot(a, b)", "The dot product of two vectors."),
+    builtin(
+        "cross",
+        &[2],
+        "cross(a, b)",
+        "The cross product of two vectors.",
+    ),
+    builtin(
+        "normalize",
+        &[1],
+        "normalize(v)",
+        "The unit vector along v; v non-zero.",
+    ),
+    builtin("length", &[1], "length(v)", "The length of a vector."),
 ];
 
 /// The builtin constants.
@@ -44,41 +124,49 @@ pub const CONSTANTS: &[(&str, f64)] = &[("pi", std::f64::consts::PI)];
 /// An evaluated argument with its span.
 type Arg = (Value, Span);
 
-impl<'s> Checker<'s> {
+/// Evaluates expressions against the variables in scope, reporting what goes wrong.
+pub struct Evaluator<'a, 's> {
+    /// The variables.
+    pub scope: &'a mut Scope<'s>,
+    /// The names that are not variables.
+    pub names: &'a mut Names<'s>,
+    /// Where problems go.
+    pub report: &'a mut Reporter<'s>,
+}
+
+impl<'s> Evaluator<'_, 's> {
     /// Evaluates an expression. `None` means an error was reported (or the expression was
-    /// already an error node), and the caller should stay quiet about it.
-    pub(crate) fn eval(&mut self, expr: &Expr<'s>) -> Option<Value> {
+    /// already an error node, or used a variable whose value failed), and the caller should
+    /// stay quiet about it.
+    pub fn eval(&mut self, expr: &Expr<'s>) -> Option<Value> {
         match &expr.kind {
             ExprKind::Number(x) => Some(Value::Number(*x)),
             ExprKind::Bool(b) => Some(Value::Bool(*b)),
             ExprKind::Auto => Some(Value::Auto),
             ExprKind::Hex([r, g, b]) => Some(Value::Color(
-                DVec3::new(*r as f64, *g as f64, *b as f64) / 255.0,
+                DVec3::new(f64::from(*r), f64::from(*g), f64::from(*b)) / 255.0,
             )),
-            ExprKind::Name(name) => Some(self.lookup(name)),
-            ExprKind::Tuple(items) => self.eval_tuple(items, expr.span),
+            ExprKind::Name(name) => self.name(name),
+            ExprKind::Tuple(items) => self.tuple(items, expr.span),
             ExprKind::Neg(inner) => {
-                let value = self.eval_operand(inner)?;
+                let value = self.operand(inner)?;
                 match value {
                     Value::Number(x) => Some(Value::Number(-x)),
                     Value::Vector(v) => Some(Value::Vector(-v)),
                     Value::Color(c) => Some(Value::Color(-c)),
                     other => {
-                        self.error(
-                            Diag::error(
-                                Code::TypeMismatch,
-                                format!("cannot negate {}", other.describe()),
-                            )
-                            .with_label(inner.span, format!("this is {}", other.describe())),
-                        );
+                        self.report.report(CheckError::CannotNegate {
+                            found: other.ty(),
+                            span: inner.span,
+                        });
                         None
                     }
                 }
             }
             ExprKind::Binary(op, op_span, operands) => {
                 let [a, b] = &**operands;
-                let va = self.eval_operand(a);
-                let vb = self.eval_operand(b);
+                let va = self.operand(a);
+                let vb = self.operand(b);
                 let (va, vb) = (va?, vb?);
                 let value = self.binary(*op, (va, a.span), (vb, b.span), *op_span)?;
                 self.finite(value, expr.span)
@@ -88,7 +176,7 @@ impl<'s> Checker<'s> {
                 let mut values = Vec::with_capacity(args.len());
                 let mut ok = true;
                 for arg in args {
-                    match self.eval_operand(arg) {
+                    match self.operand(arg) {
                         Some(v) => values.push((v, arg.span)),
                         None => ok = false,
                     }
@@ -103,9 +191,18 @@ impl<'s> Checker<'s> {
         }
     }
 
+    /// A variable's value, or the name as a material reference.
+    fn name(&mut self, name: &'s str) -> Option<Value> {
+        match self.scope.lookup(name) {
+            Lookup::Value(value) => Some(value),
+            Lookup::Poisoned => None,
+            Lookup::Unbound => Some(Value::Name(self.names.intern(name))),
+        }
+    }
+
     /// Evaluates an operand of an operator or function: a name that is not a variable is an
     /// error here, since materials take no part in arithmetic.
-    fn eval_operand(&mut self, expr: &Expr<'s>) -> Option<Value> {
+    fn operand(&mut self, expr: &Expr<'s>) -> Option<Value> {
         let value = self.eval(expr)?;
         if let Value::Name(id) = value {
             self.not_a_value(id, expr.span);
@@ -114,51 +211,48 @@ impl<'s> Checker<'s> {
         Some(value)
     }
 
-    /// Reports a material name (or an unknown name) where a value was needed.
-    pub(crate) fn not_a_value(&mut self, id: u32, span: Span) {
-        let name = self.name_text(id);
-        if self.is_declared_material(id) {
-            self.error(
-                Diag::error(
-                    Code::TypeMismatch,
-                    format!("`{name}` is a material, not a value"),
-                )
-                .with_label(span, "a material name cannot be used in arithmetic"),
-            );
-        } else {
-            let help = self.suggest_variable(name);
-            self.error(
-                Diag::error(Code::UnknownVariable, format!("unknown variable `{name}`"))
-                    .with_label(span, "not defined by any `let` or `for` in scope")
-                    .with_help_opt(help),
-            );
+    /// A material name (or an unknown name) where a value was needed. A material declared
+    /// already is reported now; otherwise the file may still declare it, so what to say is
+    /// decided when it is done.
+    pub fn not_a_value(&mut self, id: u32, span: Span) {
+        if self.names.material(id).is_some() {
+            self.report.report(CheckError::MaterialNotValue {
+                name: self.names.text(id).to_string(),
+                span,
+            });
+            return;
         }
+        if self.names.is_noted_not_a_value(span) {
+            return;
+        }
+        let suggestion = self.scope.closest(self.names.text(id));
+        let note = self.report.note();
+        self.names.not_a_value(NotAValue {
+            id,
+            span,
+            note,
+            suggestion,
+        });
     }
 
-    fn eval_tuple(&mut self, items: &[Expr<'s>], span: Span) -> Option<Value> {
+    fn tuple(&mut self, items: &[Expr<'s>], span: Span) -> Option<Value> {
         if items.len() != 3 {
-            self.error(
-                Diag::error(
-                    Code::BadVector,
-                    format!("a vector has 3 components, found {}", items.len()),
-                )
-                .with_label(span, "write vectors as `(x, y, z)`"),
-            );
+            self.report.report(CheckError::BadVector {
+                count: items.len(),
+                span,
+            });
             return None;
         }
         let mut out = [0.0; 3];
         let mut ok = true;
         for (slot, item) in out.iter_mut().zip(items) {
-            match self.eval_operand(item) {
+            match self.operand(item) {
                 Some(Value::Number(x)) => *slot = x,
                 Some(other) => {
-                    self.error(
-                        Diag::error(
-                            Code::TypeMismatch,
-                            format!("expected a number, found {}", other.describe()),
-                        )
-                        .with_label(item.span, "vector components are numbers"),
-                    );
+                    self.report.report(CheckError::ComponentNotNumber {
+                        found: other.ty(),
+                        span: item.span,
+                    });
                     ok = false;
                 }
                 None => ok = false,
@@ -184,51 +278,22 @@ impl<'s> Checker<'s> {
             (BinOp::Mul, Number(x), Color(c)) | (BinOp::Mul, Color(c), Number(x)) => Color(x * c),
             (BinOp::Mul, Color(x), Color(y)) => Color(x * y),
             (BinOp::Div, Number(_) | Vector(_) | Color(_), Number(0.0)) => {
-                self.error(
-                    Diag::error(Code::DivisionByZero, "division by zero")
-                        .with_label(sb, "this is zero")
-                        .with_label(span, "divided here"),
-                );
+                self.report.report(CheckError::DivisionByZero {
+                    divisor: sb,
+                    op: span,
+                });
                 return None;
             }
             (BinOp::Div, Number(x), Number(y)) => Number(x / y),
             (BinOp::Div, Vector(v), Number(y)) => Vector(v / y),
             (BinOp::Div, Color(c), Number(y)) => Color(c / y),
             (op, a, b) => {
-                let verb = match op {
-                    BinOp::Add => "add",
-                    BinOp::Sub => "subtract",
-                    BinOp::Mul => "multiply",
-                    BinOp::Div => "divide",
-                };
-                let help = match (op, a, b) {
-                    (BinOp::Mul, Vector(_), Vector(_)) => {
-                        Some("use `dot(a, b)` or `cross(a, b)`".to_string())
-                    }
-                    (_, Vector(_), Color(_)) | (_, Color(_), Vector(_)) => {
-                        Some("colors and vectors do not mix; write colors with `rgb(...)`".into())
-                    }
-                    (BinOp::Add | BinOp::Sub, Number(_), Vector(_) | Color(_))
-                    | (BinOp::Add | BinOp::Sub, Vector(_) | Color(_), Number(_)) => {
-                        Some("only values of one kind add up: write `(x, y, z)` or `rgb(v)`".into())
-                    }
-                    (BinOp::Div, Number(_), _) => {
-                        Some("a number can only be divided by a number".into())
-                    }
-                    _ => None,
-                };
-                let what = if a.describe() == b.describe() {
-                    format!("two {}s", a.describe().trim_start_matches("a "))
-                } else {
-                    format!("{} and {}", a.describe(), b.describe())
-                };
-                self.error(
-                    Diag::error(Code::TypeMismatch, format!("cannot {verb} {what}"))
-                        .with_label(span, format!("`{}` is not defined for these", op.symbol()))
-                        .with_label(sa, format!("this is {}", a.describe()))
-                        .with_label(sb, format!("this is {}", b.describe()))
-                        .with_help_opt(help),
-                );
+                self.report.report(CheckError::BadOperands {
+                    op: op.symbol(),
+                    types: [a.ty(), b.ty()],
+                    span,
+                    operands: [sa, sb],
+                });
                 return None;
             }
         };
@@ -237,48 +302,28 @@ impl<'s> Checker<'s> {
 
     fn call(&mut self, func: &Ident<'s>, args: &[Arg], span: Span) -> Option<Value> {
         use Value::*;
-        let name = func.name;
-        let arity: &[usize] = match name {
-            "rgb" => &[1, 3],
-            "atan2" | "pow" | "min" | "max" | "dot" | "cross" => &[2],
-            "mix" => &[3],
-            _ if FUNCTIONS.contains(&name) => &[1],
-            _ => {
-                let help = closest(name, FUNCTIONS.iter().copied())
-                    .map(|f| format!("did you mean `{f}`?"));
-                self.error(
-                    Diag::error(Code::UnknownFunction, format!("unknown function `{name}`"))
-                        .with_label(func.span, "no builtin has this name")
-                        .with_help_opt(help.or_else(|| {
-                            Some("see docs/language.md for the builtin functions".into())
-                        })),
-                );
-                return None;
-            }
+        let Some(builtin) = BUILTINS.iter().find(|b| b.name == func.name) else {
+            self.report.report(CheckError::UnknownFunction {
+                name: func.name.to_string(),
+                span: func.span,
+                suggestion: closest(func.name, BUILTINS.iter().map(|b| b.name)),
+            });
+            return None;
         };
-        if !arity.contains(&args.len()) {
-            let wanted = match arity {
-                [1, 3] => "1 or 3 arguments".to_string(),
-                [1] => "1 argument".to_string(),
-                [n] => format!("{n} arguments"),
-                _ => "other arguments".to_string(),
+        let name = builtin.name;
+        if !builtin.arity.contains(&args.len()) {
+            let wanted = match builtin.arity {
+                [1, 3] => "1 or 3 arguments",
+                [1] => "1 argument",
+                [2] => "2 arguments",
+                _ => "3 arguments",
             };
-            let help = match name {
-                "rgb" => Some("write `rgb(r, g, b)`, or `rgb(v)` for a grey".to_string()),
-                "mix" => Some("write `mix(a, b, t)`".to_string()),
-                _ => None,
-            };
-            self.error(
-                Diag::error(
-                    Code::WrongArgumentCount,
-                    format!("`{name}` takes {wanted}, found {}", args.len()),
-                )
-                .with_label(
-                    span,
-                    format!("called with {} here", plural(args.len(), "argument")),
-                )
-                .with_help_opt(help),
-            );
+            self.report.report(CheckError::WrongArgumentCount {
+                function: name,
+                wanted,
+                found: args.len(),
+                span,
+            });
             return None;
         }
         let value = match (name, args) {
@@ -293,11 +338,7 @@ impl<'s> Checker<'s> {
             ("normalize", [(Vector(v), s)]) => {
                 let len = v.length();
                 if len == 0.0 || !len.is_finite() {
-                    return self.domain(
-                        *s,
-                        "`normalize` of a zero vector has no direction",
-                        "this is (0, 0, 0)",
-                    );
+                    return self.domain(Domain::NormalizeZero, *s);
                 }
                 Vector(*v / len)
             }
@@ -325,11 +366,7 @@ impl<'s> Checker<'s> {
             ("pow", [(Number(a), _), (Number(b), _)]) => {
                 let r = a.powf(*b);
                 if r.is_nan() {
-                    return self.domain(
-                        span,
-                        "`pow` of a negative number to a fractional power is not a real number",
-                        &format!("pow({}, {})", fmt_num(*a), fmt_num(*b)),
-                    );
+                    return self.domain(Domain::Pow(*a, *b), span);
                 }
                 Number(r)
             }
@@ -341,31 +378,15 @@ impl<'s> Checker<'s> {
                     "cos" => x.cos(),
                     "tan" => x.tan(),
                     "asin" | "acos" if !(-1.0..=1.0).contains(&x) => {
-                        return self.domain(
-                            *s,
-                            &format!("`{name}` needs a value in [-1, 1], found {}", fmt_num(x)),
-                            &format!("this is {}", fmt_num(x)),
-                        );
+                        return self.domain(Domain::NotUnit(name, x), *s);
                     }
                     "asin" => x.asin(),
                     "acos" => x.acos(),
                     "atan" => x.atan(),
-                    "sqrt" if x < 0.0 => {
-                        return self.domain(
-                            *s,
-                            &format!("`sqrt` of a negative number ({})", fmt_num(x)),
-                            &format!("this is {}", fmt_num(x)),
-                        );
-                    }
+                    "sqrt" if x < 0.0 => return self.domain(Domain::SqrtNegative(x), *s),
                     "sqrt" => x.sqrt(),
                     "exp" => x.exp(),
-                    "ln" if x <= 0.0 => {
-                        return self.domain(
-                            *s,
-                            &format!("`ln` needs a positive number, found {}", fmt_num(x)),
-                            &format!("this is {}", fmt_num(x)),
-                        );
-                    }
+                    "ln" if x <= 0.0 => return self.domain(Domain::LnNotPositive(x), *s),
                     "ln" => x.ln(),
                     "floor" => x.floor(),
                     "ceil" => x.ceil(),
@@ -391,49 +412,35 @@ impl<'s> Checker<'s> {
         Some(value)
     }
 
-    fn bad_args(&mut self, name: &str, func: Span, args: &[Arg], wanted: &str) -> Option<Value> {
-        let found: Vec<&str> = args.iter().map(|(v, _)| v.describe()).collect();
-        let mut diag = Diag::error(
-            Code::TypeMismatch,
-            format!("`{name}` takes {wanted}, found {}", found.join(", ")),
-        )
-        .with_label(func, format!("`{name}` takes {wanted}"));
-        for (value, arg_span) in args {
-            diag = diag.with_label(*arg_span, format!("this is {}", value.describe()));
-        }
-        self.error(diag);
+    fn bad_args(
+        &mut self,
+        function: &'static str,
+        span: Span,
+        args: &[Arg],
+        wanted: &'static str,
+    ) -> Option<Value> {
+        self.report.report(CheckError::BadArguments {
+            function,
+            wanted,
+            span,
+            args: args.iter().map(|(v, s)| (v.ty(), *s)).collect(),
+        });
         None
     }
 
-    fn domain(&mut self, span: Span, message: &str, label: &str) -> Option<Value> {
-        self.error(Diag::error(Code::NonFinite, message.to_string()).with_label(span, label));
+    fn domain(&mut self, domain: Domain, span: Span) -> Option<Value> {
+        self.report.report(CheckError::Domain { domain, span });
         None
     }
 
     /// Rejects infinite and NaN results at the expression that produced them.
     fn finite(&mut self, value: Value, span: Span) -> Option<Value> {
-        let ok = match value {
-            Value::Number(x) => x.is_finite(),
-            Value::Vector(v) | Value::Color(v) => v.is_finite(),
-            _ => true,
-        };
-        if ok {
-            return Some(value);
-        }
         let shown = match value {
-            Value::Number(x) => fmt_num(x),
-            Value::Vector(v) | Value::Color(v) => fmt_vec(v),
-            _ => String::new(),
+            Value::Number(x) if !x.is_finite() => fmt_num(x),
+            Value::Vector(v) | Value::Color(v) if !v.is_finite() => fmt_vec(v),
+            _ => return Some(value),
         };
-        self.error(
-            Diag::error(Code::NonFinite, "result is not a finite number")
-                .with_label(span, format!("this evaluates to {shown}"))
-                .with_help("every number in a scene must be finite"),
-        );
+        self.report.report(CheckError::NotFinite { shown, span });
         None
     }
-}
-
-fn plural(n: usize, word: &str) -> String {
-    format!("{n} {word}{}", if n == 1 { "" } else { "s" })
 }

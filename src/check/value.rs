@@ -37,6 +37,8 @@ pub enum Type {
     Material,
     /// A number or `auto`.
     NumberOrAuto,
+    /// `auto` itself.
+    Auto,
 }
 
 impl Type {
@@ -50,20 +52,43 @@ impl Type {
             Type::Bool => "a boolean",
             Type::Material => "a material",
             Type::NumberOrAuto => "a number or `auto`",
+            Type::Auto => "`auto`",
         }
     }
 }
 
 impl Value {
-    /// "a number", "a vector", ... for "expected X, found Y".
-    pub fn describe(&self) -> &'static str {
+    /// Its type.
+    pub fn ty(&self) -> Type {
         match self {
-            Value::Number(_) => "a number",
-            Value::Vector(_) => "a vector",
-            Value::Color(_) => "a color",
-            Value::Bool(_) => "a boolean",
-            Value::Auto => "`auto`",
-            Value::Name(_) => "a material",
+            Value::Number(_) => Type::Number,
+            Value::Vector(_) => Type::Vector,
+            Value::Color(_) => Type::Color,
+            Value::Bool(_) => Type::Bool,
+            Value::Auto => Type::Auto,
+            Value::Name(_) => Type::Material,
+        }
+    }
+
+    /// Its components, for hints that rewrite it (`rgb(1, 0, 0)` for a vector).
+    pub fn components(&self) -> Option<[f64; 3]> {
+        match *self {
+            Value::Number(x) => Some([x; 3]),
+            Value::Vector(v) | Value::Color(v) => Some(v.to_array()),
+            _ => None,
+        }
+    }
+
+    /// The value as scene text: `1.5`, `(1, 2, 3)`, `rgb(1, 0, 0)`, `true`, `auto`.
+    pub fn show(&self) -> String {
+        match self {
+            Value::Number(x) => fmt_num(*x),
+            Value::Vector(v) => fmt_vec(*v),
+            Value::Color(c) if c.x == c.y && c.y == c.z => format!("rgb({})", fmt_num(c.x)),
+            Value::Color(c) => format!("rgb{}", fmt_vec(*c)),
+            Value::Bool(b) => b.to_string(),
+            Value::Auto => "auto".to_string(),
+            Value::Name(_) => "a material".to_string(),
         }
     }
 }

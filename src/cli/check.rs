@@ -1,10 +1,7 @@
 //! `rayq check FILE...`: print every problem in each scene; exit 1 if any has errors.
 
-use std::fmt::Write as _;
-
 use super::{CheckArgs, Dump, EXIT_OK, EXIT_SCENE_ERRORS, EXIT_USAGE, Format, Io};
 use crate::diag::{more_line, render_all_human, render_json};
-use crate::scene::Scene;
 
 pub(super) fn run(args: &CheckArgs, io: &mut Io<'_>) -> u8 {
     let options = args.front.options();
@@ -19,8 +16,8 @@ pub(super) fn run(args: &CheckArgs, io: &mut Io<'_>) -> u8 {
             }
         };
         if args.dump == Some(Dump::Ast) {
-            let (items, _) = crate::syntax::parse(source.text());
-            let _ = writeln!(io.stdout, "{items:#?}");
+            let parsed = crate::syntax::parse(source.text());
+            let _ = writeln!(io.stdout, "{:#?}", parsed.items);
         }
         let compiled = crate::compile(&source, &options);
         let diags = &compiled.diagnostics;
@@ -40,7 +37,7 @@ pub(super) fn run(args: &CheckArgs, io: &mut Io<'_>) -> u8 {
             }
         }
         if let (Some(Dump::Scene), Some(scene)) = (args.dump, &compiled.scene) {
-            let _ = write!(io.stdout, "{}", dump_scene(scene));
+            let _ = write!(io.stdout, "{}", crate::emit::scene_text(scene));
         }
         if diags.has_errors() {
             status = status.max(EXIT_SCENE_ERRORS);
@@ -59,78 +56,4 @@ fn summary(name: &str, diags: &crate::diag::Diagnostics) -> String {
         (e, 0) => format!("{name}: {}", count(e, "error")),
         (e, w) => format!("{name}: {}, {}", count(e, "error"), count(w, "warning")),
     }
-}
-
-/// The lowered scene, one line per object, for `--dump scene`.
-pub fn dump_scene(scene: &Scene) -> String {
-    let mut out = String::new();
-    let s = &scene.settings;
-    let _ = writeln!(
-        out,
-        "render {}x{} samples {} max_depth {} cutoff {} epsilon {:?} background {:?} ambient {:?} lighting {} shadows {} reflections {} refractions {}",
-        s.width,
-        s.height,
-        s.samples,
-        s.max_depth,
-        s.cutoff,
-        s.epsilon,
-        s.background.to_array(),
-        s.ambient.to_array(),
-        s.lighting,
-        s.shadows,
-        s.reflections,
-        s.refractions
-    );
-    let c = &scene.camera;
-    let _ = writeln!(
-        out,
-        "camera eye {:?} look_at {:?} up {:?} fov {}",
-        c.eye.to_array(),
-        c.look_at.to_array(),
-        c.up.to_array(),
-        c.fov
-    );
-    for (i, m) in scene.materials.iter().enumerate() {
-        let _ = writeln!(
-            out,
-            "material #{i} ambient {:?} diffuse {:?} specular {:?} emission {:?} shininess {} reflectivity {} transparency {} ior {}",
-            m.ambient.to_array(),
-            m.diffuse.to_array(),
-            m.specular.to_array(),
-            m.emission.to_array(),
-            m.shininess,
-            m.reflectivity,
-            m.transparency,
-            m.ior
-        );
-    }
-    for l in &scene.lights {
-        let _ = writeln!(
-            out,
-            "light {:?} ambient {:?} diffuse {:?} specular {:?}",
-            l.kind,
-            l.ambient.to_array(),
-            l.diffuse.to_array(),
-            l.specular.to_array()
-        );
-    }
-    for p in &scene.planes {
-        let _ = writeln!(
-            out,
-            "plane normal {:?} offset {} material #{}",
-            p.normal.to_array(),
-            p.offset,
-            p.material
-        );
-    }
-    for sp in &scene.spheres {
-        let _ = writeln!(
-            out,
-            "sphere center {:?} radius {} material #{}",
-            sp.center.to_array(),
-            sp.radius,
-            sp.material
-        );
-    }
-    out
 }

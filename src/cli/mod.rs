@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
-use crate::diag::{Diag, Style};
-use crate::source::{MAX_SOURCE_BYTES, Source};
+use crate::diag::Style;
+use crate::source::Source;
 
 /// Exit status: the scene (or every scene) is fine.
 pub const EXIT_OK: u8 = 0;
@@ -75,7 +75,7 @@ pub struct ViewArgs {
 #[derive(clap::Args, Debug, Clone, Copy)]
 pub struct FrontArgs {
     /// Most objects that loops may generate.
-    #[arg(long, default_value_t = 10_000_000)]
+    #[arg(long, default_value_t = crate::limits::MAX_OBJECTS)]
     max_objects: u64,
     /// Most errors (and warnings) printed.
     #[arg(long, default_value_t = crate::diag::DEFAULT_CAP)]
@@ -176,20 +176,16 @@ pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io<'_>) -> u8 {
     }
 }
 
-/// Reads a scene file (or standard input for `-`), refusing files over the size limit before
-/// reading them.
+/// Reads a scene file (or standard input for `-`), refusing input over the size limit without
+/// holding more of it than the limit.
 fn read_source(path: &Path, io: &mut Io<'_>) -> Result<Source, String> {
-    let limit = MAX_SOURCE_BYTES as u64;
     if path == Path::new("-") {
-        let mut bytes = Vec::new();
-        io.stdin
-            .take(limit + 1)
-            .read_to_end(&mut bytes)
-            .map_err(|e| format!("cannot read standard input: {e}"))?;
-        return Source::from_bytes("<stdin>", bytes).map_err(|d| d.message);
+        let bytes = crate::source::read_limited(&mut *io.stdin, 0)
+            .map_err(|e| format!("standard input: {e}"))?;
+        return Source::from_bytes("<stdin>", bytes).map_err(|e| e.to_string());
     }
-    let bytes = crate::source::read_limited(path)?;
-    Source::from_bytes(path.display().to_string(), bytes).map_err(|d: Diag| d.message)
+    let bytes = crate::source::read_file(path)?;
+    Source::from_bytes(path.display().to_string(), bytes).map_err(|e| e.to_string())
 }
 
 /// Prints an I/O or usage problem.

@@ -8,6 +8,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{EXIT_OK, EXIT_SCENE_ERRORS, EXIT_USAGE, FrontArgs, Io};
 use crate::diag::render_all_human;
+use crate::limits::{MAX_DEPTH, MAX_DIMENSION, MAX_QUEUE_CAPACITY, MAX_SAMPLES, MAX_THREADS};
 use crate::render::output::{Format, write_image};
 use crate::render::{Film, Progress, RayStats, RenderOptions};
 use crate::scene::{Epsilon, Scene};
@@ -21,16 +22,16 @@ pub struct RenderArgs {
     #[arg(short, long)]
     output: PathBuf,
     /// Image width in pixels (overrides the scene's `render` block).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_DIMENSION)))]
     width: Option<u32>,
     /// Image height in pixels.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_DIMENSION)))]
     height: Option<u32>,
     /// Anti-aliasing samples per pixel.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SAMPLES)))]
     samples: Option<u32>,
     /// Bounces after the eye ray.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=i64::from(MAX_DEPTH)))]
     max_depth: Option<u32>,
     /// Ray contribution cutoff in [0, 1] (0 turns it off).
     #[arg(long, value_parser = parse_cutoff)]
@@ -39,10 +40,10 @@ pub struct RenderArgs {
     #[arg(long, value_parser = parse_epsilon)]
     epsilon: Option<Epsilon>,
     /// Worker threads (default: one per core). The image does not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS))]
     threads: Option<u64>,
     /// Capacity of each worker's ray queues. The image does not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=(1 << 24)), default_value_t = crate::render::DEFAULT_QUEUE_CAPACITY as u64)]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_QUEUE_CAPACITY), default_value_t = crate::render::DEFAULT_QUEUE_CAPACITY as u64)]
     queue_capacity: u64,
     /// Turn off local lighting (each hit shows its diffuse colour).
     #[arg(long)]

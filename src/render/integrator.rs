@@ -203,7 +203,11 @@ impl<'a> Worker<'a> {
             samples,
             objects: RingQueue::new(capacity.min(super::MAX_QUEUE_CAPACITY)),
             lights: RingQueue::new(capacity.min(super::MAX_QUEUE_CAPACITY)),
-            spill: Vec::with_capacity((scene.max_depth as usize).saturating_add(1).min(64)),
+            spill: Vec::with_capacity(
+                (scene.max_depth as usize)
+                    .saturating_add(1)
+                    .min(crate::limits::MAX_DEPTH as usize),
+            ),
             sums: TileSums::default(),
             stack: TraversalStack::default(),
             stats: RayStats::default(),

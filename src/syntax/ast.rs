@@ -2,7 +2,7 @@
 //!
 //! The tree mirrors the text and knows nothing of types or defaults; `check` gives it meaning.
 
-use crate::syntax::Span;
+use crate::source::Span;
 
 /// A name with its place.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -129,19 +129,12 @@ pub struct Expr<'s> {
     pub kind: ExprKind<'s>,
     /// Where it is.
     pub span: Span,
-    /// Height of the tree below this node, capped at [`MAX_EXPR_DEPTH`].
+    /// Height of the tree below this node, capped at [`crate::limits::MAX_EXPR_DEPTH`].
     pub depth: u16,
 }
 
 // The parser's stack holds expressions by value: keep them small (see `ExprKind::Call`).
 const _: () = assert!(size_of::<Expr<'static>>() <= 48);
-
-/// Expressions nested deeper than this are replaced by an error node, so that no later pass
-/// recurses without bound. Picked well above any hand-written scene.
-pub const MAX_EXPR_DEPTH: u16 = 128;
-
-/// `for` loops nested deeper than this are an error, for the same reason.
-pub const MAX_LOOP_DEPTH: u16 = 32;
 
 /// The kinds of expression.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,26 +1,30 @@
-//! The lexer: source text to tokens, with lexical errors as diagnostics, never as failures.
+//! The lexer: source text to tokens, with lexical errors reported, never failed on, and comments
+//! and blank lines recorded in a side table ([`Trivia`]) for the formatter.
 //!
 //! `logos` does the matching. Malformed input (a stray character, a bad number, an unterminated
-//! comment, a bad hex colour) is reported through [`LexError`] and turned into either nothing (the
-//! parser never sees it) or an [`Token::Invalid`] placeholder that the grammar accepts wherever a
+//! comment, a bad hex colour) is reported as a [`SyntaxError`] and turned into either nothing (the
+//! parser never sees it) or a [`Token::Invalid`] placeholder that the grammar accepts wherever a
 //! value may stand, so one typo does not derail the parse of the rest of the block.
 
 use logos::Logos;
 
-use crate::diag::{Code, Diag};
-use crate::syntax::Span;
-use crate::syntax::fused::{Fused, Run, Runs};
+use crate::source::Span;
+use crate::syntax::error::{BadNumber, SyntaxError};
+use crate::syntax::trivia::{Trivia, Trivium};
 
 /// A `#rrggbb` colour as 0..=255 components.
 pub type Rgb8 = [u8; 3];
 
 /// A token of the scene language. Identifier slices borrow from the source.
 #[derive(Logos, Clone, Copy, Debug, PartialEq)]
-#[logos(skip r"[ \t\r\n\f\u{FEFF}]+")]
 pub enum Token<'s> {
-    /// A `//` or `/* */` comment, skipped by [`Lexer`]; `false` if a block comment is never
-    /// closed. Scanned by hand: logos's generated states for a comment regex recurse once per
-    /// character, which overflows the stack on a long unterminated comment.
+    /// Spaces, tabs, line ends, form feeds and U+FEFF (a byte-order mark), skipped by [`Lexer`]
+    /// after noting blank lines.
+    #[regex(r"[ \t\r\n\f\u{FEFF}]+")]
+    Whitespace,
+    /// A `//` or `/* */` comment, skipped by [`Lexer`] after recording it; `false` if a block
+    /// comment is never closed. Scanned by hand: logos's generated states for a comment regex
+    /// recurse once per character, which overflows the stack on a long unterminated comment.
     #[token("//", line_comment)]
     #[token("/*", block_comment)]
     Comment(bool),
@@ -60,34 +64,14 @@ pub enum Token<'s> {
     /// `auto`
     #[token("auto")]
     Auto,
-    /// `name:` (a property name and its colon) as one token, on the parser's fast path only
-    /// (recognised by [`super::fused`], not by `logos`).
-    Key(Fused<'s>),
-    /// `name: value,` where the value is a plain (optionally signed) number, a name or a fused
-    /// vector, as one token, on the parser's fast path only ([`super::fused`]). The comma is
-    /// part of it: after a value it ends the property.
-    Field(Fused<'s>),
-    /// `name: value }`: the same as [`Token::Field`] for the last property of a block, the
-    /// block's `}` included (the splitter reads it as that `}`).
-    FieldEnd(Fused<'s>),
     /// A name: variable, material, property, light kind or function.
     #[regex(r"[A-Za-z_][A-Za-z0-9_]*")]
     Ident(&'s str),
-    /// A number literal (finite: overflowing literals are reported and become `Invalid`).
+    /// A number literal (finite and, unless zero, not rounding to zero: other literals are
+    /// reported and become `Invalid`).
     #[regex(r"[0-9]+(\.[0-9]+)?([eE][+-]?[0-9]+)?", |lex| parse_number(lex.slice()), priority = 10)]
     #[regex(r"\.[0-9]+([eE][+-]?[0-9]+)?", |lex| parse_number(lex.slice()), priority = 10)]
     Number(f64),
-    /// A block's last two to eight properties and its `}` as one token, on the parser's fast
-    /// path only ([`super::fused`]); its fields wait in the lexer's [`super::fused::Runs`].
-    /// The splitter reads it as that `}`.
-    Fields(Run<'s>),
-    /// `sphere {` (and `render`, `camera`, `plane`): a block's keyword and its `{` as one
-    /// token, on the parser's fast path only ([`super::fused`]). The splitter reads it as the
-    /// keyword that begins an item and as that `{`.
-    Open(Fused<'s>),
-    /// `(x, y, z)`: a parenthesised list of exactly three plain (no exponent), optionally signed
-    /// number literals, as one token, on the parser's fast path only ([`super::fused`]).
-    Vector(Fused<'s>),
     /// `#rrggbb`, as 0..=255 components.
     #[regex(r"#[0-9a-fA-F]{6}", |lex| parse_hex(lex.slice()), priority = 10)]
     Hex([u8; 3]),
@@ -145,45 +129,30 @@ pub enum Token<'s> {
     Invalid,
 }
 
-impl Token<'_> {
-    /// How the token reads in a message: "`sphere`", "a number", "the name `foo`".
-    pub fn describe(&self) -> String {
-        match self {
-            Token::Ident(name) => format!("the name `{name}`"),
-            Token::Number(_) => "a number".to_string(),
-            Token::Hex(_) => "a colour".to_string(),
-            Token::Invalid | Token::BadNumber | Token::BadHex => "an invalid value".to_string(),
-            Token::Comment(_) => "a comment".to_string(),
-            Token::Vector(_) => "`(`".to_string(),
-            Token::Key(f) | Token::Field(f) | Token::FieldEnd(f) => {
-                format!("the name `{}`", f.name())
-            }
-            Token::Open(f) => format!("`{}`", f.name()),
-            Token::Fields(r) => {
-                let mut names = r
-                    .text
-                    .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'));
-                format!("the name `{}`", names.next().unwrap_or_default())
-            }
-            other => format!("`{}`", other.text()),
-        }
-    }
+/// The keywords, each with its token: the one table of reserved words (item keywords first, the
+/// commonest first, as messages list them).
+pub const KEYWORDS: &[(&str, Token<'static>)] = &[
+    ("sphere", Token::Sphere),
+    ("plane", Token::Plane),
+    ("light", Token::Light),
+    ("material", Token::Material),
+    ("camera", Token::Camera),
+    ("render", Token::Render),
+    ("let", Token::Let),
+    ("for", Token::For),
+    ("in", Token::In),
+    ("true", Token::True),
+    ("false", Token::False),
+    ("auto", Token::Auto),
+];
 
+impl Token<'_> {
     /// The fixed text of keyword and punctuation tokens (empty for the others).
     pub fn text(&self) -> &'static str {
+        if let Some((word, _)) = KEYWORDS.iter().find(|(_, t)| t == self) {
+            return word;
+        }
         match self {
-            Token::Render => "render",
-            Token::Camera => "camera",
-            Token::Material => "material",
-            Token::Light => "light",
-            Token::Plane => "plane",
-            Token::Sphere => "sphere",
-            Token::Let => "let",
-            Token::For => "for",
-            Token::In => "in",
-            Token::True => "true",
-            Token::False => "false",
-            Token::Auto => "auto",
             Token::LBrace => "{",
             Token::RBrace => "}",
             Token::LParen => "(",
@@ -201,6 +170,11 @@ impl Token<'_> {
         }
     }
 
+    /// Whether this is a keyword.
+    pub fn is_keyword(&self) -> bool {
+        KEYWORDS.iter().any(|(_, t)| t == self)
+    }
+
     /// Keywords that begin an item (`sphere`, `for`, ...): where the parser resynchronises.
     pub fn starts_item(&self) -> bool {
         matches!(
@@ -213,83 +187,88 @@ impl Token<'_> {
                 | Token::Sphere
                 | Token::Let
                 | Token::For
-                | Token::Open(_)
         )
     }
 }
 
+/// The keyword token of a word, if it is one (what [`KEYWORDS`] says, as a `match` the compiler
+/// turns into a switch on the length; a test checks the two agree).
+pub fn keyword(word: &str) -> Option<Token<'static>> {
+    Some(match word {
+        "sphere" => Token::Sphere,
+        "plane" => Token::Plane,
+        "light" => Token::Light,
+        "material" => Token::Material,
+        "camera" => Token::Camera,
+        "render" => Token::Render,
+        "let" => Token::Let,
+        "for" => Token::For,
+        "in" => Token::In,
+        "true" => Token::True,
+        "false" => Token::False,
+        "auto" => Token::Auto,
+        _ => return None,
+    })
+}
+
 /// The item keywords, for did-you-mean suggestions on garbage at the top level.
-pub const ITEM_KEYWORDS: &[&str] = &[
-    "render", "camera", "material", "light", "plane", "sphere", "let", "for",
-];
+pub fn item_keywords() -> impl Iterator<Item = &'static str> {
+    KEYWORDS
+        .iter()
+        .filter(|(_, t)| t.starts_item())
+        .map(|(w, _)| *w)
+}
 
 /// A token with its byte span, as the parser consumes it.
 pub type Spanned<'s> = (usize, Token<'s>, usize);
 
-/// Wraps the `logos` lexer: skips or replaces malformed input and reports it.
+/// Wraps the `logos` lexer: skips or replaces malformed input and reports it, and records
+/// comments and blank lines.
 pub struct Lexer<'s> {
     inner: logos::Lexer<'s, Token<'s>>,
+    /// Where the text lexed begins in the whole source: added to every span.
+    base: usize,
     /// A stray-character run not yet reported, so that `@@@` gives one diagnostic, not three.
     stray: Option<std::ops::Range<usize>>,
     /// A token read past the stray run, returned next.
     held: Option<Spanned<'s>>,
     /// A `<` or `[` was read as `(`: its closing partner is read as `)` without a second report.
     bracket_open: bool,
-    /// Whether fused tokens ([`super::fused`]) are handed out: the parser's fast path.
-    fuse: bool,
-    /// The fields of the [`Token::Fields`] handed out, for the grammar to build.
-    runs: Runs<'s>,
+    /// Comments and blank lines met so far.
+    pub trivia: Trivia,
 }
 
-/// The diagnostics a lexer found, handed out as they occur.
-pub type LexError = Diag;
-
 impl<'s> Lexer<'s> {
-    /// Starts lexing `source`.
-    pub fn new(source: &'s str) -> Self {
+    /// Starts lexing `source` from byte `base` on.
+    pub fn new(source: &'s str, base: usize) -> Self {
+        let mut inner = Token::lexer(source);
+        inner.bump(base);
         Lexer {
-            inner: Token::lexer(source),
+            inner,
+            base,
             stray: None,
             held: None,
             bracket_open: false,
-            fuse: false,
-            runs: Runs::default(),
+            trivia: Trivia::default(),
         }
     }
 
-    /// Starts lexing `source`, handing out the fused tokens of [`super::fused`] where they are.
-    pub fn fused(source: &'s str) -> Self {
-        Lexer {
-            fuse: true,
-            ..Lexer::new(source)
-        }
-    }
-
-    /// The queue of the fields in the [`Token::Fields`] it hands out.
-    pub fn runs(&self) -> Runs<'s> {
-        self.runs.clone()
+    /// Where lexing started.
+    pub fn base(&self) -> usize {
+        self.base
     }
 
     /// The next token, or `None` at the end. Lexical problems go to `report`.
-    pub fn next_token(&mut self, report: &mut dyn FnMut(LexError)) -> Option<Spanned<'s>> {
+    pub fn next_token(&mut self, report: &mut dyn FnMut(SyntaxError)) -> Option<Spanned<'s>> {
         if let Some(held) = self.held.take() {
             return Some(held);
         }
         loop {
-            // Fused tokens only where nothing is pending (a stray run is reported first).
-            if self.fuse
-                && self.stray.is_none()
-                && let Some((skip, token, len)) =
-                    super::fused::scan(self.inner.remainder(), &self.runs)
-            {
-                let start = self.inner.span().end + skip;
-                self.inner.bump(skip + len);
-                return Some((start, token, start + len));
-            }
             let Some(result) = self.inner.next() else {
                 return self.flush_stray(report);
             };
             let range = self.inner.span();
+            let span = Span::new(range.start, range.end);
             let Ok(token) = result else {
                 // Extend the run of stray characters.
                 match &mut self.stray {
@@ -302,32 +281,34 @@ impl<'s> Lexer<'s> {
                 continue;
             };
             let token = match token {
+                Token::Whitespace => {
+                    let text = self.inner.slice();
+                    // A blank line takes two line ends in one run of whitespace.
+                    if text.len() >= 2 && line_ends(text) >= 2 {
+                        self.trivia.push(Trivium::BlankLines(span));
+                    }
+                    continue;
+                }
                 Token::BadNumber => {
-                    report(bad_number(self.inner.slice(), &range));
+                    report(SyntaxError::BadNumber {
+                        span,
+                        text: self.inner.slice().to_string(),
+                        problem: BadNumber::of(self.inner.slice()),
+                    });
                     Token::Invalid
                 }
-                Token::Number(value) => {
-                    let (token, problem) = number_token(value, &range);
-                    if let Some(problem) = problem {
+                Token::Number(value) => match number_problem(value, self.inner.slice(), span) {
+                    Some(problem) => {
                         report(problem);
+                        Token::Invalid
                     }
-                    token
-                }
+                    None => Token::Number(value),
+                },
                 Token::BadHex => {
-                    let text = self.inner.slice();
-                    let digits = &text[1..];
-                    let help = if digits.len() == 3 && digits.chars().all(|c| c.is_ascii_hexdigit())
-                    {
-                        let doubled: String = digits.chars().flat_map(|c| [c, c]).collect();
-                        format!("colours have six hex digits: write `#{doubled}`")
-                    } else {
-                        "write a colour as `#rrggbb`, for example `#ff8000`".to_string()
-                    };
-                    report(
-                        Diag::error(Code::BadHexColor, format!("bad hex colour `{text}`"))
-                            .with_label(span_of(&range), "expected `#` and six hex digits")
-                            .with_help(help),
-                    );
+                    report(SyntaxError::BadHexColor {
+                        span,
+                        text: self.inner.slice().to_string(),
+                    });
                     Token::Invalid
                 }
                 Token::Quoted => {
@@ -335,40 +316,33 @@ impl<'s> Lexer<'s> {
                     let inner = &text[1..text.len() - 1];
                     let is_name = inner.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
                         && inner.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-                    let mut diag =
-                        Diag::error(Code::StrayCharacter, "the scene language has no strings")
-                            .with_label(span_of(&range), "quotes are not part of the language");
-                    if is_name {
-                        diag = diag.with_help(format!("write the name without quotes: `{inner}`"));
-                    }
-                    report(diag);
+                    report(SyntaxError::Quoted {
+                        span,
+                        name: is_name.then(|| inner.to_string()),
+                    });
                     if is_name {
                         Token::Ident(inner)
                     } else {
                         Token::Invalid
                     }
                 }
-                Token::Comment(true) => {
-                    let text = self.inner.slice();
-                    if let Some(at) = text.find('\u{FFFD}') {
+                Token::Comment(closed) => {
+                    self.trivia.push(Trivium::Comment(span));
+                    if !closed {
+                        report(SyntaxError::UnterminatedComment {
+                            open: Span::new(range.start, range.start + 2),
+                        });
+                    } else if let Some(at) = self.inner.slice().find('\u{FFFD}') {
+                        // Comments are text too: bad bytes in them are reported.
+                        let text = self.inner.slice();
                         let start = range.start + at;
-                        let end = start
-                            + text[at..]
-                                .find(|c| c != '\u{FFFD}')
-                                .unwrap_or(text.len() - at);
-                        report(stray(self.inner.source(), start..end));
+                        let len = text[at..]
+                            .find(|c| c != '\u{FFFD}')
+                            .unwrap_or(text.len() - at);
+                        report(SyntaxError::InvalidUtf8 {
+                            span: Span::new(start, start + len),
+                        });
                     }
-                    continue;
-                }
-                Token::Comment(false) => {
-                    report(
-                        Diag::error(Code::UnterminatedComment, "unterminated block comment")
-                            .with_label(
-                                span_of(&(range.start..range.start + 2)),
-                                "this comment is never closed",
-                            )
-                            .with_help("close it with `*/`"),
-                    );
                     continue;
                 }
                 other => other,
@@ -386,59 +360,70 @@ impl<'s> Lexer<'s> {
 
     /// Reports the pending stray run. A lone `<`, `>`, `[` or `]` is probably a vector
     /// written in another language's syntax: it is read as a parenthesis after one report.
-    fn flush_stray(&mut self, report: &mut dyn FnMut(LexError)) -> Option<Spanned<'s>> {
+    fn flush_stray(&mut self, report: &mut dyn FnMut(SyntaxError)) -> Option<Spanned<'s>> {
         let run = self.stray.take()?;
         let text = &self.inner.source()[run.clone()];
+        let span = Span::new(run.start, run.end);
         let paren = match text {
             "<" | "[" => Some(Token::LParen),
             ">" | "]" => Some(Token::RParen),
             _ => None,
         };
+        let problem = if text.contains('\u{FFFD}') {
+            SyntaxError::InvalidUtf8 { span }
+        } else {
+            SyntaxError::Stray {
+                span,
+                text: text.to_string(),
+            }
+        };
         match paren {
             Some(Token::RParen) if std::mem::take(&mut self.bracket_open) => {}
             Some(Token::LParen) => {
                 self.bracket_open = true;
-                report(stray(self.inner.source(), run.clone()));
+                report(problem);
             }
-            _ => report(stray(self.inner.source(), run.clone())),
+            _ => report(problem),
         }
         paren.map(|t| (run.start, t, run.end))
     }
 }
 
-/// The keyword or name token for a word.
-pub(crate) fn word(name: &str) -> Token<'_> {
-    match name {
-        "render" => Token::Render,
-        "camera" => Token::Camera,
-        "material" => Token::Material,
-        "light" => Token::Light,
-        "plane" => Token::Plane,
-        "sphere" => Token::Sphere,
-        "let" => Token::Let,
-        "for" => Token::For,
-        "in" => Token::In,
-        "true" => Token::True,
-        "false" => Token::False,
-        "auto" => Token::Auto,
-        _ => Token::Ident(name),
-    }
+/// Line ends (LF, CRLF or a lone CR) in a run of whitespace.
+fn line_ends(text: &str) -> usize {
+    let bytes = text.as_bytes();
+    (0..bytes.len())
+        .filter(|&i| match bytes[i] {
+            b'\n' => true,
+            b'\r' => bytes.get(i + 1) != Some(&b'\n'),
+            _ => false,
+        })
+        .count()
 }
 
-/// A number literal's token: overflowing literals parse to infinity, which no scene needs.
-fn number_token<'s>(value: f64, range: &std::ops::Range<usize>) -> (Token<'s>, Option<LexError>) {
-    if value.is_finite() {
-        (Token::Number(value), None)
-    } else {
-        let problem = Diag::error(Code::BadNumber, "number is too large")
-            .with_label(span_of(range), "this does not fit in a 64-bit float");
-        (Token::Invalid, Some(problem))
+/// Why a well-formed number literal cannot stand: too large for an f64, or so small that it
+/// rounds to zero although it is not zero.
+pub fn number_problem(value: f64, text: &str, span: Span) -> Option<SyntaxError> {
+    if !value.is_finite() {
+        return Some(SyntaxError::NumberTooLarge { span });
     }
+    if value == 0.0 && mantissa_is_nonzero(text) {
+        return Some(SyntaxError::NumberTooSmall { span });
+    }
+    None
+}
+
+/// Whether a literal's digits before its exponent are not all zero.
+fn mantissa_is_nonzero(text: &str) -> bool {
+    text.bytes()
+        .take_while(|b| !matches!(b, b'e' | b'E'))
+        .any(|b| matches!(b, b'1'..=b'9'))
 }
 
 fn line_comment<'s>(lex: &mut logos::Lexer<'s, Token<'s>>) -> bool {
     let rest = lex.remainder();
-    lex.bump(rest.find('\n').unwrap_or(rest.len()));
+    // A line comment ends at LF or a lone CR (a CRLF ends at its CR).
+    lex.bump(rest.find(['\n', '\r']).unwrap_or(rest.len()));
     true
 }
 
@@ -459,7 +444,10 @@ fn block_comment<'s>(lex: &mut logos::Lexer<'s, Token<'s>>) -> bool {
 /// Parses the text of a [`Token::Number`].
 pub fn parse_number(text: &str) -> f64 {
     // The regex admits only forms that `f64::from_str` accepts (".5" included).
-    exact_decimal(text.as_bytes()).unwrap_or_else(|| text.parse().unwrap_or(f64::NAN))
+    match decimal_prefix(text.as_bytes()) {
+        (len, Some(value)) if len == text.len() => value,
+        _ => text.parse().unwrap_or(f64::NAN),
+    }
 }
 
 /// The powers of ten the fast path divides by, 10^0 to 10^19 (at most 19 digits): all exact in
@@ -469,53 +457,54 @@ const EXACT_POW10: [f64; 20] = [
     1e17, 1e18, 1e19,
 ];
 
+/// The longest prefix of `bytes` of the form `digits` or `digits.digits` (either `digits` may be
+/// empty, but not both, and a point is taken only with a digit after it), and its value when
+/// Clinger's fast path gives it.
+///
 /// Clinger's fast path (W. D. Clinger, "How to Read Floating Point Numbers Accurately", PLDI
-/// 1990, §4; the first step of Eisel–Lemire and of `f64::from_str` too): `digits.fraction`
-/// with at most 19 digits in all and a significand below 2^53 is `m / 10^k` for an exact `m`
-/// and an exact `10^k` (k ≤ 19 ≤ 22), and one IEEE division of exact operands is correctly
-/// rounded, so the result is the one `from_str` gives. Scene files are full of such numbers (`0.5`,
-/// `-894.418253`), and this is a quarter of `from_str`'s cost on them, which re-validates the
-/// text the lexer already matched. Anything else (an exponent, more digits) is `None`.
+/// 1990, §4; the first step of Eisel–Lemire and of `f64::from_str` too): `digits.fraction` with
+/// at most 19 digits in all and a significand below 2^53 is `m / 10^k` for an exact `m` and an
+/// exact `10^k` (k ≤ 19 ≤ 22), and one IEEE division of exact operands is correctly rounded, so
+/// the result is the one `from_str` gives. Scene files are full of such numbers (`0.5`,
+/// `-894.418253`), and `from_str` would validate the text again, which the lexer has already
+/// matched. Anything longer is `None`.
 #[inline]
-fn exact_decimal(bytes: &[u8]) -> Option<f64> {
-    // 19 digits cannot overflow a u64 (10^19 − 1 < 2^64); with more, the wrapped significand
-    // is never used (`digits > 19` below).
-    if bytes.is_empty() || bytes.len() > 20 {
-        return None;
-    }
+pub(crate) fn decimal_prefix(bytes: &[u8]) -> (usize, Option<f64>) {
     let mut significand = 0u64;
     let mut i = 0;
-    while i < bytes.len() && bytes[i].is_ascii_digit() {
+    // Wrapping: past 19 digits the significand is never used (`digits > 19` below).
+    while let Some(&b) = bytes.get(i).filter(|b| b.is_ascii_digit()) {
         significand = significand
             .wrapping_mul(10)
-            .wrapping_add(u64::from(bytes[i] - b'0'));
+            .wrapping_add(u64::from(b - b'0'));
         i += 1;
     }
     let whole_digits = i;
     let mut fraction_digits = 0;
-    if i < bytes.len() {
-        if bytes[i] != b'.' {
-            return None;
-        }
+    if bytes.get(i) == Some(&b'.') && bytes.get(i + 1).is_some_and(u8::is_ascii_digit) {
         i += 1;
-        let fraction = i;
-        while i < bytes.len() && bytes[i].is_ascii_digit() {
+        while let Some(&b) = bytes.get(i).filter(|b| b.is_ascii_digit()) {
             significand = significand
                 .wrapping_mul(10)
-                .wrapping_add(u64::from(bytes[i] - b'0'));
+                .wrapping_add(u64::from(b - b'0'));
             i += 1;
+            fraction_digits += 1;
         }
-        if i < bytes.len() {
-            return None;
-        }
-        fraction_digits = i - fraction;
     }
     let digits = whole_digits + fraction_digits;
-    if digits == 0 || digits > 19 || significand > 1 << 53 {
-        return None;
+    let value = (digits > 0 && digits <= 19 && significand <= 1 << 53)
+        // In bounds: fraction_digits ≤ digits ≤ 19.
+        .then(|| significand as f64 / EXACT_POW10[fraction_digits]);
+    (i, value)
+}
+
+/// [`decimal_prefix`]'s value for exactly `bytes`, if Clinger's fast path gives it.
+#[cfg(test)]
+fn exact_decimal(bytes: &[u8]) -> Option<f64> {
+    match decimal_prefix(bytes) {
+        (len, value) if len == bytes.len() => value,
+        _ => None,
     }
-    // In bounds: fraction_digits ≤ digits ≤ 19.
-    Some(significand as f64 / EXACT_POW10[fraction_digits])
 }
 
 /// Parses the text of a [`Token::Hex`] into 0..=255 components.
@@ -525,69 +514,12 @@ pub fn parse_hex(text: &str) -> [u8; 3] {
     [byte(0), byte(2), byte(4)]
 }
 
-fn span_of(range: &std::ops::Range<usize>) -> Span {
-    Span::new(range.start, range.end)
-}
-
-fn bad_number(text: &str, range: &std::ops::Range<usize>) -> Diag {
-    let diag = Diag::error(Code::BadNumber, format!("malformed number `{text}`"));
-    let exponent_without_digits = text.ends_with(['e', 'E', '+', '-']);
-    if exponent_without_digits {
-        diag.with_label(span_of(range), "the exponent has no digits")
-            .with_help("write an exponent like `1e-3`")
-    } else if text.matches('.').count() > 1 {
-        diag.with_label(span_of(range), "a number has at most one decimal point")
-    } else {
-        // Digits run into letters: `3px`, `2x`.
-        let digits = text
-            .find(|c: char| c.is_ascii_alphabetic() || c == '_')
-            .unwrap_or(text.len());
-        diag.with_label(span_of(range), "letters directly after a number")
-            .with_help(format!(
-                "numbers have no units; write `{}`, or put an operator between a number and a name",
-                &text[..digits]
-            ))
-    }
-}
-
-fn stray(source: &str, run: std::ops::Range<usize>) -> Diag {
-    let text = &source[run.clone()];
-    if text.contains('\u{FFFD}') {
-        return Diag::error(Code::InvalidUtf8, "invalid UTF-8")
-            .with_label(span_of(&run), "these bytes are not valid UTF-8")
-            .with_help("scene files must be UTF-8 text");
-    }
-    let shown: String = text.chars().take(16).collect();
-    let (message, label) = if text.chars().count() == 1 {
-        (
-            format!("stray character `{}`", shown.escape_default()),
-            "not part of the scene language",
-        )
-    } else {
-        (
-            format!("stray characters `{}`", shown.escape_default()),
-            "not part of the scene language",
-        )
-    };
-    let mut diag = Diag::error(Code::StrayCharacter, message).with_label(span_of(&run), label);
-    diag = match text {
-        "." => diag.with_help("write numbers with a digit after the point, like `1.0`"),
-        "'" => diag.with_help("the scene language has no strings; names are written bare"),
-        "<" | ">" | "[" | "]" => {
-            diag.with_help("write vectors as `(x, y, z)`; read here as a parenthesis")
-        }
-        "#" => diag.with_help("write a colour as `#rrggbb`"),
-        _ => diag,
-    };
-    diag
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn lex(src: &str) -> (Vec<Token<'_>>, Vec<Diag>) {
-        let mut lexer = Lexer::new(src);
+    fn lex(src: &str) -> (Vec<Token<'_>>, Vec<SyntaxError>) {
+        let mut lexer = Lexer::new(src, 0);
         let mut diags = Vec::new();
         let mut tokens = Vec::new();
         while let Some((_, t, _)) = lexer.next_token(&mut |d| diags.push(d)) {
@@ -596,34 +528,30 @@ mod tests {
         (tokens, diags)
     }
 
-    /// `word`, the fast path's keyword table, must say what the logos lexer says for every
-    /// word: each keyword, and words that only begin or end like one.
+    /// `keyword`, the table the fast path and the wording use, says what the logos lexer says
+    /// for every word: each keyword, and words that only begin or end like one.
     #[test]
-    fn word_agrees_with_the_lexer() {
+    fn the_keyword_table_agrees_with_the_lexer() {
         let words = [
-            "render",
-            "camera",
-            "material",
-            "light",
-            "plane",
-            "sphere",
-            "let",
-            "for",
-            "in",
-            "true",
-            "false",
-            "auto",
             "renders",
             "inside",
             "falsey",
             "x",
             "mat_1",
             "_lighting",
+            "Sphere",
         ];
-        for w in words {
+        for (w, token) in KEYWORDS {
             let (tokens, diags) = lex(w);
             assert!(diags.is_empty(), "{w}");
-            assert_eq!(tokens, vec![word(w)], "{w}");
+            assert_eq!(tokens, vec![*token], "{w}");
+            assert_eq!(keyword(w), Some(*token));
+            assert_eq!(token.text(), *w);
+        }
+        for w in words {
+            let (tokens, _) = lex(w);
+            assert_eq!(tokens, vec![Token::Ident(w)], "{w}");
+            assert_eq!(keyword(w), None);
         }
     }
 
@@ -648,84 +576,6 @@ mod tests {
                 Token::RParen,
                 Token::RBrace,
                 Token::Ident("spheres"),
-            ]
-        );
-    }
-
-    #[test]
-    fn fused_tokens_fall_back_to_their_parts() {
-        let (tokens, diags) = lex("(1, 2) (1, 2, 3, 4) f(1, 2, 3) center: x :");
-        assert!(diags.is_empty());
-        let n = Token::Number;
-        assert_eq!(
-            tokens,
-            vec![
-                Token::LParen,
-                n(1.0),
-                Token::Comma,
-                n(2.0),
-                Token::RParen,
-                Token::LParen,
-                n(1.0),
-                Token::Comma,
-                n(2.0),
-                Token::Comma,
-                n(3.0),
-                Token::Comma,
-                n(4.0),
-                Token::RParen,
-                Token::Ident("f"),
-                Token::LParen,
-                n(1.0),
-                Token::Comma,
-                n(2.0),
-                Token::Comma,
-                n(3.0),
-                Token::RParen,
-                Token::Ident("center"),
-                Token::Colon,
-                Token::Ident("x"),
-                Token::Colon,
-            ]
-        );
-        let mut lexer = Lexer::fused(
-            "(1, -2, .5) center : sphere: material: (1, 2) r: -2, m: x\n k: 1e3 k: x , f: true, m: y }",
-        );
-        let mut tokens = Vec::new();
-        while let Some((_, token, _)) = lexer.next_token(&mut |_| {}) {
-            tokens.push(match token {
-                Token::Vector(f) => format!("vector {}", f.text),
-                Token::Key(f) => format!("key {}", f.name()),
-                Token::Field(f) => format!("field {}", f.text),
-                Token::FieldEnd(f) => format!("end {}", f.text),
-                other => format!("{other:?}"),
-            });
-        }
-        assert_eq!(
-            tokens,
-            [
-                "vector (1, -2, .5)",
-                "key center",
-                "Sphere",
-                "Colon",
-                "key material",
-                "LParen",
-                "Number(1.0)",
-                "Comma",
-                "Number(2.0)",
-                "RParen",
-                "field r: -2,",
-                // Not followed by a comma: not fused.
-                "key m",
-                "Ident(\"x\")",
-                "key k",
-                "Number(1000.0)",
-                "field k: x ,",
-                "Ident(\"f\")",
-                "Colon",
-                "True",
-                "Comma",
-                "end m: y }",
             ]
         );
     }
@@ -793,28 +643,68 @@ mod tests {
     }
 
     #[test]
-    fn comments_are_skipped() {
-        let (tokens, diags) = lex("// a\n/* b * c ** / */ let /**/ x");
-        assert!(diags.is_empty());
+    fn comments_are_skipped_and_recorded() {
+        let src = "// a\n/* b * c ** / */ let /**/ x";
+        let mut lexer = Lexer::new(src, 0);
+        let mut tokens = Vec::new();
+        while let Some((_, t, _)) = lexer.next_token(&mut |_| panic!()) {
+            tokens.push(t);
+        }
         assert_eq!(tokens, vec![Token::Let, Token::Ident("x")]);
+        let comments: Vec<&str> = lexer.trivia.comments().map(|s| &src[s.range()]).collect();
+        assert_eq!(comments, ["// a", "/* b * c ** / */", "/**/"]);
+    }
+
+    #[test]
+    fn blank_lines_are_recorded() {
+        let src = "let x = 1;\n\n  \r\nlet y = 2;\r\rz\nw";
+        let mut lexer = Lexer::new(src, 0);
+        while lexer.next_token(&mut |_| {}).is_some() {}
+        let blanks: Vec<Span> = lexer.trivia.blank_lines().collect();
+        // LF LF; CRLF; then CR CR (a lone CR ends a line); a single LF is no blank line.
+        assert_eq!(blanks, [Span::new(10, 16), Span::new(26, 28)]);
+    }
+
+    #[test]
+    fn lexing_can_start_inside_the_text() {
+        let src = "ignored sphere";
+        let mut lexer = Lexer::new(src, 8);
+        let token = lexer.next_token(&mut |_| {});
+        assert_eq!(token, Some((8, Token::Sphere, 14)));
     }
 
     #[test]
     fn unterminated_comment_is_reported_once() {
         let (tokens, diags) = lex("let /* never closed\n sphere {");
         assert_eq!(tokens, vec![Token::Let]);
-        assert_eq!(diags.len(), 1);
-        assert_eq!(diags[0].code, Code::UnterminatedComment);
-        assert_eq!(diags[0].labels[0].span, Span::new(4, 6));
+        assert_eq!(
+            diags,
+            [SyntaxError::UnterminatedComment {
+                open: Span::new(4, 6)
+            }]
+        );
     }
 
     #[test]
     fn bad_numbers_become_invalid_tokens() {
-        for src in ["1e", "3px", "1.2.3", "2.5e+", "1e999"] {
+        for src in [
+            "1e",
+            "3px",
+            "1.2.3",
+            "2.5e+",
+            "1e999",
+            "1e-999",
+            "0.001e-400",
+        ] {
             let (tokens, diags) = lex(src);
             assert_eq!(tokens, vec![Token::Invalid], "{src}");
             assert_eq!(diags.len(), 1, "{src}");
-            assert_eq!(diags[0].code, Code::BadNumber, "{src}");
+        }
+        // Zero written small is still zero; the smallest subnormal is a number.
+        for src in ["0e-999", "0.000e-400", "0.0", "4.9e-324"] {
+            let (tokens, diags) = lex(src);
+            assert!(diags.is_empty(), "{src}");
+            assert!(matches!(tokens[..], [Token::Number(_)]), "{src}");
         }
     }
 
@@ -826,7 +716,11 @@ mod tests {
             vec![Token::Hex([255, 128, 0]), Token::Invalid, Token::Invalid]
         );
         assert_eq!(diags.len(), 2);
-        assert!(diags.iter().all(|d| d.code == Code::BadHexColor));
+        assert!(
+            diags
+                .iter()
+                .all(|d| matches!(d, SyntaxError::BadHexColor { .. }))
+        );
         assert_eq!(parse_hex("#FF8000"), [255, 128, 0]);
     }
 
@@ -834,15 +728,18 @@ mod tests {
     fn stray_runs_are_merged() {
         let (tokens, diags) = lex("let @@@ x $");
         assert_eq!(tokens, vec![Token::Let, Token::Ident("x")]);
-        assert_eq!(diags.len(), 2);
-        assert_eq!(diags[0].labels[0].span, Span::new(4, 7));
-        assert_eq!(diags[1].labels[0].span, Span::new(10, 11));
+        let spans: Vec<Span> = diags.iter().map(|d| d.span()).collect();
+        assert_eq!(spans, [Span::new(4, 7), Span::new(10, 11)]);
     }
 
     #[test]
     fn replacement_characters_read_as_invalid_utf8() {
         let (_, diags) = lex("let \u{FFFD}\u{FFFD} x");
-        assert_eq!(diags.len(), 1);
-        assert_eq!(diags[0].code, Code::InvalidUtf8);
+        assert_eq!(
+            diags,
+            [SyntaxError::InvalidUtf8 {
+                span: Span::new(4, 10)
+            }]
+        );
     }
 }

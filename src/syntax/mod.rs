@@ -1,46 +1,186 @@
-//! Syntax: the lexer, the grammar glue and the AST. Parsing never fails: it yields the items it
-//! could build and reports the rest as diagnostics.
+//! Syntax: the lexer, the grammar and its actions, and the syntax tree. Parsing never fails: it
+//! yields the items it could build and reports the rest as [`SyntaxError`]s.
+//!
+//! A file is read one top-level item at a time, so memory holds one item's tree, not the
+//! file's. Each item is read by the fast path ([`fast`]) if it is a simple block, otherwise by
+//! the plain path: the lexer, the splitter ([`split`]), which hands the tokens of one item to the
+//! generated LALRPOP parser, and the grammar's actions ([`actions`]). Either way the item, its
+//! end and its diagnostics depend only on its text (and, for wording an error at its end, the
+//! token after it), never on how the file around it was read.
 
+pub mod actions;
 pub mod ast;
-pub mod fused;
+pub mod error;
+pub mod fast;
 pub mod lexer;
-pub mod parser;
+mod parse_error;
+mod segments;
+pub mod split;
+pub mod trivia;
 
-pub use parser::{parse, parse_items};
+use std::cell::RefCell;
+use std::rc::Rc;
 
-/// A byte range in the source. `u32` keeps the AST small; sources are capped at 1 GiB.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Span {
-    /// First byte.
-    pub start: u32,
-    /// One past the last byte.
-    pub end: u32,
+pub use error::SyntaxError;
+pub use trivia::{Trivia, Trivium};
+
+use crate::syntax::actions::Ctx;
+use crate::syntax::ast::Item;
+use crate::syntax::split::{ItemTokens, Recent, Splitter};
+
+lalrpop_util::lalrpop_mod!(
+    #[allow(clippy::all, clippy::pedantic, unused, missing_docs)]
+    grammar,
+    "/scene.rs"
+);
+
+/// A whole source, parsed: its items, its syntax errors in source order, and its trivia.
+#[derive(Debug)]
+pub struct Parsed<'s> {
+    /// The top-level items in order.
+    pub items: Vec<Item<'s>>,
+    /// Every syntax error, in source order.
+    pub errors: Vec<SyntaxError>,
+    /// Comments and blank lines.
+    pub trivia: Trivia,
 }
 
-impl Span {
-    /// A span from byte offsets.
-    pub fn new(start: usize, end: usize) -> Self {
-        Span {
-            start: start as u32,
-            end: end.max(start) as u32,
-        }
-    }
-
-    /// The length in bytes.
-    pub fn len(self) -> usize {
-        (self.end - self.start) as usize
-    }
-
-    /// Whether the span is empty.
-    pub fn is_empty(self) -> bool {
-        self.start == self.end
-    }
-
-    /// The smallest span covering both.
-    pub fn to(self, other: Span) -> Span {
-        Span {
-            start: self.start.min(other.start),
-            end: self.end.max(other.end),
-        }
+/// Parses a whole source, keeping every item (the formatter, the language server, tests).
+pub fn parse(source: &str) -> Parsed<'_> {
+    let mut items = Vec::new();
+    let mut errors = Vec::new();
+    let mut trivia = Trivia::default();
+    parse_items(source, &mut |e| errors.push(e), &mut trivia, |item| {
+        items.push(item)
+    });
+    Parsed {
+        items,
+        errors,
+        trivia,
     }
 }
+
+/// Parses `source` one top-level item at a time, handing each to `each` as soon as it is built,
+/// syntax errors to `errors` (in source order) and comments and blank lines to `trivia`.
+pub fn parse_items<'s>(
+    source: &'s str,
+    errors: &mut dyn FnMut(SyntaxError),
+    trivia: &mut Trivia,
+    each: impl FnMut(Item<'s>),
+) {
+    match segments::cuts(source) {
+        Some(cuts) => segments::parse(source, cuts, errors, trivia, each),
+        None => drive(source, true, errors, trivia, each),
+    }
+}
+
+/// [`parse_items`], with or without the fast path (tests compare the two).
+fn drive<'s>(
+    source: &'s str,
+    fast: bool,
+    errors: &mut dyn FnMut(SyntaxError),
+    trivia: &mut Trivia,
+    mut each: impl FnMut(Item<'s>),
+) {
+    let parser = grammar::ChunkParser::new();
+    let mut at = 0;
+    loop {
+        at = skip_whitespace(source, at, trivia);
+        if at >= source.len() {
+            return;
+        }
+        at = if fast {
+            step(&parser, source, at, errors, trivia, &mut each)
+        } else {
+            plain_item(&parser, source, at, errors, trivia, &mut each)
+        };
+    }
+}
+
+/// Reads the item that begins at `at`, by the fast path if it can; returns where it ends.
+fn step<'s>(
+    parser: &grammar::ChunkParser,
+    source: &'s str,
+    at: usize,
+    errors: &mut dyn FnMut(SyntaxError),
+    trivia: &mut Trivia,
+    each: &mut impl FnMut(Item<'s>),
+) -> usize {
+    match fast::item(source, at) {
+        Some((item, end)) => {
+            each(item);
+            end
+        }
+        None => plain_item(parser, source, at, errors, trivia, each),
+    }
+}
+
+/// Skips a run of whitespace as the lexer would (noting it if it holds a blank line), so that
+/// the fast path can look at what follows.
+fn skip_whitespace(source: &str, at: usize, trivia: &mut Trivia) -> usize {
+    let bytes = source.as_bytes();
+    let mut end = at;
+    let mut line_ends = 0;
+    while end < bytes.len() {
+        match bytes[end] {
+            b' ' | b'\t' | 0x0c => end += 1,
+            b'\n' => {
+                line_ends += 1;
+                end += 1;
+            }
+            b'\r' => {
+                if bytes.get(end + 1) != Some(&b'\n') {
+                    line_ends += 1;
+                }
+                end += 1;
+            }
+            // U+FEFF, which the lexer skips as whitespace too.
+            0xEF if bytes[end..].starts_with("\u{FEFF}".as_bytes()) => end += 3,
+            _ => break,
+        }
+    }
+    if line_ends >= 2 {
+        trivia.push(Trivium::BlankLines(crate::source::Span::new(at, end)));
+    }
+    end
+}
+
+/// Parses the item that begins at `at` on the plain path; returns where it ends.
+fn plain_item<'s>(
+    parser: &grammar::ChunkParser,
+    source: &'s str,
+    at: usize,
+    errors: &mut dyn FnMut(SyntaxError),
+    trivia: &mut Trivia,
+    each: &mut impl FnMut(Item<'s>),
+) -> usize {
+    let recent = Rc::new(RefCell::new(Recent::default()));
+    let mut splitter = Splitter::new(source, at, recent.clone());
+    let mut ctx = Ctx::new(source, recent);
+    if splitter.has_token() {
+        match parser.parse(&mut ctx, ItemTokens(&mut splitter)) {
+            Ok(items) => items.into_iter().for_each(&mut *each),
+            Err(error) => ctx.report(error),
+        }
+    }
+    let mut end = splitter.end().min(source.len());
+    if end <= at {
+        // The splitter takes at least one token per item; never loop on the same byte.
+        end = at + source[at..].chars().next().map_or(1, char::len_utf8);
+    }
+    // What the lexer met past the item's end, reading ahead, is met again with the next item.
+    let mut found: Vec<SyntaxError> = std::mem::take(&mut splitter.errors)
+        .into_iter()
+        .filter(|e| !e.is_lexical() || (e.span().start as usize) < end)
+        .collect();
+    // Nesting past the splitter's limits is also past the grammar's: report it once.
+    let deep = found.iter().any(SyntaxError::is_nesting);
+    found.extend(ctx.errors.into_iter().filter(|e| !(deep && e.is_nesting())));
+    found.sort_by_key(|e| e.span().start);
+    found.into_iter().for_each(errors);
+    splitter.lexer().trivia.drain_before(end, trivia);
+    end
+}
+
+#[cfg(test)]
+mod tests;

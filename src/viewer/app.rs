@@ -12,9 +12,10 @@ use eframe::egui::{
 use super::camera_control::CameraController;
 use super::job::JobControl;
 use super::reload::{Loaded, Problem, SceneFile, Watcher};
-use super::state::{MAX_DEPTH, MAX_SAMPLES, MAX_SIDE, Scale, Settings};
+use super::state::{Scale, Settings};
 use crate::CompileOptions;
 use crate::diag::Style;
+use crate::limits::{MAX_DEPTH, MAX_DIMENSION, MAX_SAMPLES};
 use crate::render::RenderOptions;
 use crate::render::output::write_image;
 use crate::scene::{Camera, RenderSettings};
@@ -368,12 +369,12 @@ impl ViewerApp {
             row(
                 ui,
                 "Width",
-                DragValue::new(&mut s.width).range(1..=MAX_SIDE),
+                DragValue::new(&mut s.width).range(1..=MAX_DIMENSION),
             );
             row(
                 ui,
                 "Height",
-                DragValue::new(&mut s.height).range(1..=MAX_SIDE),
+                DragValue::new(&mut s.height).range(1..=MAX_DIMENSION),
             );
         });
         ui.horizontal(|ui| {

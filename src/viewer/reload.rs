@@ -105,7 +105,7 @@ impl SceneFile {
     /// are kept, drawn with `style` into [`SceneFile::report`].
     pub fn load(&mut self, style: Style) -> Loaded {
         self.last_stamp = stamp(&self.path);
-        let bytes = match crate::source::read_limited(&self.path) {
+        let bytes = match crate::source::read_file(&self.path) {
             Ok(bytes) => bytes,
             Err(message) => {
                 self.last_bytes = None;
@@ -126,13 +126,13 @@ impl SceneFile {
         let name = self.path.display().to_string();
         let source = match Source::from_bytes(name, bytes) {
             Ok(source) => source,
-            Err(diag) => {
-                self.report = format!("error: {}\n", diag.message);
+            Err(error) => {
+                self.report = format!("error: {error}\n");
                 self.problems = vec![Problem {
                     line: 0,
                     column: 0,
                     is_error: true,
-                    text: diag.message,
+                    text: error.to_string(),
                 }];
                 return Loaded::Errors;
             }

@@ -1,6 +1,7 @@
 //! The viewer's render settings: what the "Raytracer" panel edits, as plain data.
 
-use crate::scene::{Camera, Epsilon, RenderSettings, Scene};
+use crate::limits::{MAX_DEPTH, MAX_DIMENSION, MAX_SAMPLES};
+use crate::scene::{Camera, Epsilon, FIXED_EPSILON, RenderSettings, Scene};
 
 /// How much smaller than the chosen resolution the preview renders.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -35,17 +36,6 @@ impl Scale {
         }
     }
 }
-
-/// The most pixels on a side the viewer renders, so a typo in the panel cannot ask for a film of
-/// many gigabytes (the film takes 12 bytes a pixel: three f32 channels).
-pub const MAX_SIDE: u32 = 8192;
-
-/// The most samples per pixel the panel allows; beyond this the preview is no longer interactive.
-pub const MAX_SAMPLES: u32 = 256;
-
-/// The most bounces the panel allows (the renderer itself has no limit; deeper adds nothing
-/// visible at 8 bits for realistic reflectivities).
-pub const MAX_DEPTH: u32 = 64;
 
 /// Default rays per worker between preview updates: small enough that the first preview of a
 /// 640×360 frame appears after a few milliseconds, large enough that publishing tiles costs
@@ -104,7 +94,7 @@ impl Settings {
             refractions: s.refractions,
             epsilon_auto: matches!(s.epsilon, Epsilon::Auto),
             epsilon: match s.epsilon {
-                Epsilon::Auto => 1e-4,
+                Epsilon::Auto => FIXED_EPSILON,
                 Epsilon::Fixed(e) => e,
             },
             cutoff: s.cutoff,
@@ -115,10 +105,10 @@ impl Settings {
     }
 
     /// The size of the image actually rendered: the chosen size divided by the scale, each
-    /// side clamped to `1..=MAX_SIDE`.
+    /// side clamped to `1..=MAX_DIMENSION`.
     pub fn render_size(&self) -> (u32, u32) {
         let d = self.scale.divisor();
-        let side = |v: u32| (v.clamp(1, MAX_SIDE) / d).max(1);
+        let side = |v: u32| (v.clamp(1, MAX_DIMENSION) / d).max(1);
         (side(self.width), side(self.height))
     }
 
@@ -205,6 +195,6 @@ mod tests {
         assert_eq!(r.samples, 1);
         assert_eq!(r.cutoff, file.cutoff);
         assert_eq!(r.epsilon, Epsilon::Fixed(0.0));
-        assert!(r.width <= MAX_SIDE);
+        assert!(r.width <= MAX_DIMENSION);
     }
 }

@@ -1,0 +1,74 @@
+//! The checker's reporter: each problem once per place, and, inside loops, with the iteration
+//! that first failed ("this is zero (when i = 0, j = 1)").
+
+use std::collections::HashSet;
+
+use crate::check::error::CheckError;
+use crate::check::value::fmt_num;
+use crate::diag::{Code, Diagnostics};
+use crate::source::Span;
+
+/// Collects the checker's diagnostics.
+pub struct Reporter<'s> {
+    /// What was reported, capped.
+    pub diags: Diagnostics,
+    /// Problems already reported at a place, so a loop body reports each once.
+    reported: HashSet<(Code, Span)>,
+    /// The loop variables of the iterations being evaluated, innermost last.
+    pub loops: Vec<(&'s str, f64)>,
+}
+
+impl<'s> Reporter<'s> {
+    /// A reporter keeping up to `cap` errors and `cap` warnings.
+    pub fn new(cap: usize) -> Self {
+        Reporter {
+            diags: Diagnostics::with_cap(cap),
+            reported: HashSet::new(),
+            loops: Vec::new(),
+        }
+    }
+
+    /// Whether a problem with this code was already reported at `span` (so that its
+    /// suggestions need not be computed again).
+    pub fn seen(&self, code: Code, span: Span) -> bool {
+        self.reported.contains(&(code, span))
+    }
+
+    /// The iteration note for a problem found now: "(when i = 3)".
+    pub fn note(&self) -> Option<String> {
+        if self.loops.is_empty() {
+            return None;
+        }
+        let when: Vec<String> = self
+            .loops
+            .iter()
+            .map(|(name, value)| format!("{name} = {}", fmt_num(*value)))
+            .collect();
+        Some(format!("(when {})", when.join(", ")))
+    }
+
+    /// Reports a problem found now, once per place.
+    pub fn report(&mut self, problem: CheckError) {
+        let note = if problem.is_warning() || problem.is_about_the_loop() {
+            None
+        } else {
+            self.note()
+        };
+        self.report_with(problem, note);
+    }
+
+    /// Reports a problem with the note of the iteration where it was found (for problems
+    /// decided when the file is done).
+    pub fn report_with(&mut self, problem: CheckError, note: Option<String>) {
+        let mut diag = problem.diag();
+        let span = diag.primary_span().unwrap_or_default();
+        if !self.reported.insert((diag.code, span)) {
+            return;
+        }
+        if let (Some(note), Some(label)) = (note, diag.labels.first_mut()) {
+            let sep = if label.text.is_empty() { "" } else { " " };
+            label.text = format!("{}{sep}{note}", label.text);
+        }
+        self.diags.push(diag);
+    }
+}

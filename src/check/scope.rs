@@ -1,0 +1,230 @@
+//! Names: variables in nested scopes, and the names that are not variables, which are material
+//! references resolved when the whole file has been read (materials may be declared after their
+//! use, so what such a name is — a material, or a typo — is only known then).
+
+use std::collections::HashSet;
+
+use crate::check::value::Value;
+use crate::diag::closest;
+use crate::source::Span;
+use crate::syntax::ast::Ident;
+
+/// A variable binding.
+struct Var<'s> {
+    name: &'s str,
+    /// `None` when the `let`'s value failed (and was reported): uses of it stay quiet.
+    value: Option<Value>,
+    span: Span,
+    used: bool,
+    /// Loop variables are not reported when unused.
+    is_loop: bool,
+}
+
+/// What a name refers to, among the variables.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Lookup {
+    /// A variable with this value.
+    Value(Value),
+    /// A variable whose `let` failed: already reported.
+    Poisoned,
+    /// No variable of this name is in scope.
+    Unbound,
+}
+
+/// The variables in scope: the builtin constants, then the file scope, then one scope per loop
+/// iteration being evaluated.
+pub struct Scope<'s> {
+    vars: Vec<Var<'s>>,
+    /// Start of each open scope in `vars`.
+    starts: Vec<usize>,
+}
+
+impl<'s> Scope<'s> {
+    /// The builtin constants, and an empty file scope.
+    pub fn new(constants: &[(&'static str, f64)]) -> Self {
+        let vars = constants
+            .iter()
+            .map(|&(name, value)| Var {
+                name,
+                value: Some(Value::Number(value)),
+                span: Span::default(),
+                used: true,
+                is_loop: false,
+            })
+            .collect::<Vec<_>>();
+        Scope {
+            starts: vec![vars.len()],
+            vars,
+        }
+    }
+
+    /// A variable's value, marking it used.
+    pub fn lookup(&mut self, name: &str) -> Lookup {
+        match self.vars.iter_mut().rev().find(|v| v.name == name) {
+            Some(var) => {
+                var.used = true;
+                var.value.map_or(Lookup::Poisoned, Lookup::Value)
+            }
+            None => Lookup::Unbound,
+        }
+    }
+
+    /// The variable in scope closest to `name`, marked used (it was meant).
+    pub fn closest(&mut self, name: &str) -> Option<&'s str> {
+        let best = closest(name, self.vars.iter().map(|v| v.name))?;
+        if let Some(var) = self.vars.iter_mut().rev().find(|v| v.name == best) {
+            var.used = true;
+        }
+        Some(best)
+    }
+
+    /// Binds a name in the innermost scope (`None`: its value failed), or returns the span of
+    /// the binding of that name already there.
+    pub fn bind(
+        &mut self,
+        name: Ident<'s>,
+        value: Option<Value>,
+        is_loop: bool,
+    ) -> Result<(), Span> {
+        let start = self.starts.last().copied().unwrap_or(0);
+        if let Some(earlier) = self.vars[start..].iter().find(|v| v.name == name.name) {
+            return Err(earlier.span);
+        }
+        self.vars.push(Var {
+            name: name.name,
+            value,
+            span: name.span,
+            used: value.is_none(),
+            is_loop,
+        });
+        Ok(())
+    }
+
+    /// Opens a scope.
+    pub fn push(&mut self) {
+        self.starts.push(self.vars.len());
+    }
+
+    /// Closes the innermost scope, returning its unused `let`s.
+    pub fn pop(&mut self) -> Vec<(&'s str, Span)> {
+        let start = self.starts.pop().unwrap_or(0);
+        let unused = self.unused(start);
+        self.vars.truncate(start);
+        unused
+    }
+
+    /// The unused `let`s of the file scope, when the file is done.
+    pub fn finish(&mut self) -> Vec<(&'s str, Span)> {
+        let start = self.starts.first().copied().unwrap_or(0);
+        self.unused(start)
+    }
+
+    fn unused(&self, start: usize) -> Vec<(&'s str, Span)> {
+        let is_unused =
+            |v: &Var<'_>| !v.used && !v.is_loop && !v.name.starts_with('_') && !v.span.is_empty();
+        // The common case, once per loop iteration: nothing to report, nothing to allocate.
+        if !self.vars[start..].iter().any(is_unused) {
+            return Vec::new();
+        }
+        self.vars[start..]
+            .iter()
+            .filter(|v| is_unused(v))
+            .map(|v| (v.name, v.span))
+            .collect()
+    }
+}
+
+/// A name that is not a variable.
+#[derive(Clone, Debug)]
+pub struct NameInfo<'s> {
+    /// The name.
+    pub text: &'s str,
+    /// Index of the material declared with this name, once declared.
+    pub material: Option<u32>,
+    /// The first place it is used as a material.
+    pub first_use: Option<Span>,
+    /// The first `let` whose whole value it is (`let r = raduis;`), with the variable closest
+    /// to it there: if no material has this name, the mistake is reported there.
+    pub bound_by_let: Option<(Span, Option<&'s str>)>,
+}
+
+/// A name used where a value is needed, before the file said whether it is a material.
+#[derive(Clone, Debug)]
+pub struct NotAValue<'s> {
+    /// The name's id.
+    pub id: u32,
+    /// Where it is used.
+    pub span: Span,
+    /// The loop iteration, if in a loop.
+    pub note: Option<String>,
+    /// The variable closest to it where it is used.
+    pub suggestion: Option<&'s str>,
+}
+
+/// The names that are not variables, interned, with what is known of each.
+#[derive(Default)]
+pub struct Names<'s> {
+    /// foldhash, not SipHash: a material name is hashed once per object, and foldhash's seed is
+    /// still random per map, so no file can aim at collisions.
+    ids: foldhash::HashMap<&'s str, u32>,
+    /// By id.
+    pub infos: Vec<NameInfo<'s>>,
+    /// Uses where a value was needed, to be reported when the file is done.
+    pub not_values: Vec<NotAValue<'s>>,
+    /// The places in `not_values`, so a loop records each once.
+    not_value_spans: HashSet<Span>,
+    /// Materials offered as a did-you-mean: not reported as unused too.
+    pub suggested: HashSet<&'s str>,
+}
+
+impl<'s> Names<'s> {
+    /// The id of a name.
+    pub fn intern(&mut self, name: &'s str) -> u32 {
+        if let Some(&id) = self.ids.get(name) {
+            return id;
+        }
+        let id = self.infos.len() as u32;
+        self.infos.push(NameInfo {
+            text: name,
+            material: None,
+            first_use: None,
+            bound_by_let: None,
+        });
+        self.ids.insert(name, id);
+        id
+    }
+
+    /// The name of an id.
+    pub fn text(&self, id: u32) -> &'s str {
+        self.infos[id as usize].text
+    }
+
+    /// The material declared with this name, if one is (so far).
+    pub fn material(&self, id: u32) -> Option<u32> {
+        self.infos[id as usize].material
+    }
+
+    /// Notes a use of the name as a material.
+    pub fn use_as_material(&mut self, id: u32, span: Span) {
+        self.infos[id as usize].first_use.get_or_insert(span);
+    }
+
+    /// Notes a `let` whose value is the bare name.
+    pub fn bind_by_let(&mut self, id: u32, span: Span, suggestion: Option<&'s str>) {
+        self.infos[id as usize]
+            .bound_by_let
+            .get_or_insert((span, suggestion));
+    }
+
+    /// Whether a use where a value was needed was noted at `span` already.
+    pub fn is_noted_not_a_value(&self, span: Span) -> bool {
+        self.not_value_spans.contains(&span)
+    }
+
+    /// Notes a use of the name where a value was needed, once per place.
+    pub fn not_a_value(&mut self, use_: NotAValue<'s>) {
+        if self.not_value_spans.insert(use_.span) {
+            self.not_values.push(use_);
+        }
+    }
+}

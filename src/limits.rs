@@ -1,0 +1,48 @@
+//! Every limit of the language and the renderer, defined once: the checker, the command line
+//! and the viewer all read them from here, and docs/language.md lists them.
+
+/// The largest scene file accepted, in bytes. Spans are `u32`; 1 GiB leaves headroom.
+pub const MAX_SOURCE_BYTES: usize = 1 << 30;
+
+/// The default limit on objects (spheres, planes, lights) a scene may generate; raised with
+/// `--max-objects`.
+pub const MAX_OBJECTS: u64 = 10_000_000;
+
+/// The default limit on loop iterations, all loops together (so that loops generating nothing
+/// are bounded too); `--max-objects` sets it with the object limit.
+pub const MAX_ITERATIONS: u64 = MAX_OBJECTS;
+
+/// The largest image width or height. 16384² pixels of f32 RGB is already 3 GiB.
+pub const MAX_DIMENSION: u32 = 16384;
+
+/// The most samples per pixel.
+pub const MAX_SAMPLES: u32 = 4096;
+
+/// The deepest `max_depth`: the renderer's media stack and spill stack are sized by it.
+pub const MAX_DEPTH: u32 = 64;
+
+/// Expressions nested deeper than this are replaced by an error node, so that no later pass
+/// recurses without bound. Picked well above any hand-written scene.
+pub const MAX_EXPR_DEPTH: u16 = 128;
+
+/// `for` loops nested deeper than this are an error, for the same reason.
+pub const MAX_LOOP_DEPTH: u16 = 32;
+
+/// Open parentheses the parser holds in one item; past it the nested part is skipped. Above
+/// [`MAX_EXPR_DEPTH`], so nothing the grammar accepts is lost.
+pub const MAX_PARENS: u32 = 256;
+
+/// Open braces the parser holds; above what [`MAX_LOOP_DEPTH`] loops need.
+pub const MAX_BRACES: usize = 64;
+
+/// `-` signs in a row the parser holds.
+pub const MAX_MINUS_RUN: u32 = 256;
+
+/// The most errors, and separately warnings, kept by default (`--max-diagnostics`).
+pub const MAX_DIAGNOSTICS: usize = 50;
+
+/// Worker threads accepted by `--threads`.
+pub const MAX_THREADS: u64 = 1024;
+
+/// The largest ray queue capacity accepted by `--queue-capacity`.
+pub const MAX_QUEUE_CAPACITY: u64 = 1 << 24;

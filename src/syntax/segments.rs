@@ -1,0 +1,274 @@
+//! Large sources read on several threads: workers run the fast path over segments of the file
+//! while this thread checks items, reads the parts the fast path leaves, and hands everything
+//! out in order.
+//!
+//! A segment begins at a line that starts with an item keyword. The fast path reads an item from
+//! its text alone, so what a worker reads from a segment's start is what one thread would read
+//! from there, as long as an item really begins there: this thread uses a segment only when its
+//! own reading arrives exactly at the segment's start, and reads on by itself past where the
+//! worker stopped. So the items, their diagnostics and the trivia are those of one thread, for
+//! any number of threads and wherever segments were cut.
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Condvar, Mutex};
+
+use crate::syntax::ast::Item;
+use crate::syntax::lexer::item_keywords;
+use crate::syntax::{SyntaxError, Trivia, fast, grammar, skip_whitespace, step};
+
+/// Sources at least this large are read in segments on several threads.
+const PARALLEL_MIN: usize = 512 * 1024;
+/// Roughly how much of the source one segment is: big enough that handing it over is noise,
+/// small enough that the segments waiting to be handed out stay a few megabytes.
+const SEGMENT_BYTES: usize = 64 * 1024;
+/// The most segments read ahead of the one being handed out.
+const MAX_WINDOW: usize = 8;
+
+/// Where to cut a large source into segments (each a start, in order), or `None` to read it on
+/// this thread: small, one thread, or already on a worker of some thread pool (whose threads
+/// are busy with their own work).
+pub fn cuts(source: &str) -> Option<Vec<usize>> {
+    if source.len() < PARALLEL_MIN
+        || rayon::current_thread_index().is_some()
+        || rayon::current_num_threads() < 2
+    {
+        return None;
+    }
+    let cuts = starts(source);
+    (cuts.len() >= 2).then_some(cuts)
+}
+
+/// Segment starts: about every [`SEGMENT_BYTES`], the next line that begins with an item
+/// keyword.
+pub fn starts(source: &str) -> Vec<usize> {
+    let mut cuts = Vec::new();
+    let mut from = SEGMENT_BYTES;
+    while from < source.len() {
+        let Some(cut) = item_start_after(source, from) else {
+            break;
+        };
+        cuts.push(cut);
+        from = cut + SEGMENT_BYTES;
+    }
+    cuts
+}
+
+/// The first line start after `from` that begins with an item keyword, which very likely begins
+/// an item. Only likely: it may be inside a comment or a loop, and then no reading arrives there.
+fn item_start_after(source: &str, from: usize) -> Option<usize> {
+    let bytes = source.as_bytes();
+    let mut at = from;
+    loop {
+        let line = at + source.get(at..)?.find('\n')? + 1;
+        let rest = &bytes[line..];
+        // Not `material:` (a property at the start of a line).
+        let keyword = item_keywords().any(|k| {
+            rest.starts_with(k.as_bytes())
+                && rest
+                    .get(k.len())
+                    .is_some_and(|&c| !(c.is_ascii_alphanumeric() || c == b'_' || c == b':'))
+        });
+        if keyword {
+            return Some(line);
+        }
+        at = line;
+    }
+}
+
+/// What a worker read of one segment: the fast path's items from its start, their trivia, and
+/// where it stopped (the segment's end, or where the fast path could not read an item).
+#[derive(Default)]
+struct Segment<'s> {
+    items: Vec<Item<'s>>,
+    trivia: Trivia,
+    reached: usize,
+}
+
+fn read_segment(source: &str, start: usize, end: usize) -> Segment<'_> {
+    let mut segment = Segment::default();
+    let mut at = start;
+    loop {
+        at = skip_whitespace(source, at, &mut segment.trivia);
+        if at >= end {
+            break;
+        }
+        match fast::item(source, at) {
+            Some((item, next)) => {
+                segment.items.push(item);
+                at = next;
+            }
+            None => break,
+        }
+    }
+    segment.reached = at;
+    segment
+}
+
+/// The segments between threads.
+struct Shared<'s> {
+    source: &'s str,
+    /// Segment starts; the last segment ends at the end of the source.
+    cuts: Vec<usize>,
+    /// Whoever sets a segment's flag reads it: a worker, or the handing-out thread when it needs
+    /// the segment before any worker began it.
+    claimed: Vec<AtomicBool>,
+    /// The next segment for a worker to try.
+    next: AtomicUsize,
+    /// Read segments, and how many the handing-out thread is past.
+    state: Mutex<State<'s>>,
+    changed: Condvar,
+    window: usize,
+}
+
+struct State<'s> {
+    ready: Vec<Option<Segment<'s>>>,
+    /// Segments handed out or skipped: workers stay within `window` of it.
+    passed: usize,
+    /// Segments no reading will arrive at: their results are dropped.
+    skipped: Vec<bool>,
+    done: bool,
+}
+
+impl<'s> Shared<'s> {
+    fn end_of(&self, k: usize) -> usize {
+        self.cuts.get(k + 1).copied().unwrap_or(self.source.len())
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, State<'s>> {
+        // A worker cannot panic while holding the lock; if one did, its segment is missing and
+        // this thread reads it itself.
+        self.state.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// A worker: reads unclaimed segments in order, within the window.
+    fn work(&self) {
+        loop {
+            let k = self.next.fetch_add(1, Ordering::Relaxed);
+            if k >= self.cuts.len() {
+                return;
+            }
+            {
+                let mut state = self.lock();
+                while k >= state.passed + self.window && !state.done {
+                    state = self.changed.wait(state).unwrap_or_else(|e| e.into_inner());
+                }
+                if state.done {
+                    return;
+                }
+            }
+            if self.claimed[k].swap(true, Ordering::AcqRel) {
+                continue;
+            }
+            let (start, end) = (self.cuts[k], self.end_of(k));
+            // A panic would leave this thread waiting: hand over an empty segment instead, and
+            // the reading on this thread meets the same problem itself.
+            let segment = std::panic::catch_unwind(|| read_segment(self.source, start, end))
+                .unwrap_or_else(|_| Segment {
+                    reached: start,
+                    ..Segment::default()
+                });
+            let mut state = self.lock();
+            if !state.skipped[k] {
+                state.ready[k] = Some(segment);
+            }
+            self.changed.notify_all();
+        }
+    }
+
+    /// Segment `k`, read by a worker (waiting for it) or by this thread if none began it.
+    fn take(&self, k: usize) -> Segment<'s> {
+        let segment = if !self.claimed[k].swap(true, Ordering::AcqRel) {
+            read_segment(self.source, self.cuts[k], self.end_of(k))
+        } else {
+            let mut state = self.lock();
+            loop {
+                if let Some(segment) = state.ready[k].take() {
+                    break segment;
+                }
+                state = self.changed.wait(state).unwrap_or_else(|e| e.into_inner());
+            }
+        };
+        self.pass(k);
+        segment
+    }
+
+    /// No reading arrives at segment `k`: drop it, and let the workers go on.
+    fn skip(&self, k: usize) {
+        self.claimed[k].store(true, Ordering::Release);
+        let mut state = self.lock();
+        state.skipped[k] = true;
+        state.ready[k] = None;
+        drop(state);
+        self.pass(k);
+    }
+
+    fn pass(&self, k: usize) {
+        let mut state = self.lock();
+        state.passed = state.passed.max(k + 1);
+        self.changed.notify_all();
+    }
+
+    fn finish(&self) {
+        self.lock().done = true;
+        self.changed.notify_all();
+    }
+}
+
+/// Reads `source` as [`super::parse_items`] does, with workers reading the segments at `cuts`.
+pub fn parse<'s>(
+    source: &'s str,
+    cuts: Vec<usize>,
+    errors: &mut dyn FnMut(SyntaxError),
+    trivia: &mut Trivia,
+    mut each: impl FnMut(Item<'s>),
+) {
+    let count = cuts.len();
+    let workers = (rayon::current_num_threads() - 1).clamp(1, MAX_WINDOW);
+    let shared = Shared {
+        source,
+        claimed: (0..count).map(|_| AtomicBool::new(false)).collect(),
+        next: AtomicUsize::new(0),
+        state: Mutex::new(State {
+            ready: (0..count).map(|_| None).collect(),
+            passed: 0,
+            skipped: vec![false; count],
+            done: false,
+        }),
+        changed: Condvar::new(),
+        window: (2 * (workers + 1)).min(MAX_WINDOW),
+        cuts,
+    };
+    let parser = grammar::ChunkParser::new();
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| shared.work());
+        }
+        let mut at = 0;
+        let mut k = 0;
+        loop {
+            while k < count && shared.cuts[k] < at {
+                shared.skip(k);
+                k += 1;
+            }
+            if k < count && shared.cuts[k] == at {
+                let segment = shared.take(k);
+                segment.items.into_iter().for_each(&mut each);
+                for trivium in segment.trivia.iter() {
+                    trivia.push(trivium);
+                }
+                at = segment.reached;
+                k += 1;
+                continue;
+            }
+            at = skip_whitespace(source, at, trivia);
+            if at >= source.len() {
+                break;
+            }
+            if k < count && shared.cuts[k] == at {
+                continue;
+            }
+            at = step(&parser, source, at, errors, trivia, &mut each);
+        }
+        shared.finish();
+    });
+}
