@@ -3,6 +3,7 @@
 mod check;
 mod cli;
 mod comments;
+mod docs;
 mod hard;
 mod numerics;
 mod parse;

@@ -8,11 +8,12 @@ use crate::check::error::{CheckError, OutOfRange, PropertyHelp};
 use crate::check::eval::Evaluator;
 use crate::check::report::Reporter;
 use crate::check::schema::{
-    At, CameraBlock, LIGHT_KINDS, MaterialBlock, PlaneBlock, Prop, Range, Schema, Slots,
+    At, CameraBlock, DirectionalLightBlock, LIGHT_KINDS, MaterialBlock, PlaneBlock,
+    PointLightBlock, Prop, Range, Schema, Slots, SpotLightBlock,
 };
 use crate::check::value::{Type, Value};
 use crate::diag::closest;
-use crate::scene::{Camera, Material};
+use crate::scene::{Camera, Light, LightKind, Material};
 use crate::source::Span;
 use crate::syntax::ast::{Block, BlockKind};
 
@@ -284,4 +285,68 @@ pub fn plane(b: &PlaneBlock, keyword: Span, report: &mut Reporter<'_>) -> Option
         (None, None, _, _) => 0.0,
     };
     Some((normal, offset))
+}
+
+/// A light of kind `kind` from its checked slots, with its direction normalised (or reported),
+/// and where its position is written.
+pub fn light(
+    kind: &str,
+    slots: &Slots,
+    keyword: Span,
+    report: &mut Reporter<'_>,
+) -> Option<(Light, Option<At>)> {
+    let (mut kind, [ambient, diffuse, specular], direction, at) = match kind {
+        "point" => {
+            let b = PointLightBlock::read(slots)?;
+            let kind = LightKind::Point {
+                position: b.position,
+                attenuation: b.attenuation,
+            };
+            (
+                kind,
+                [b.ambient, b.diffuse, b.specular],
+                None,
+                b.at.position,
+            )
+        }
+        "spot" => {
+            let b = SpotLightBlock::read(slots)?;
+            let kind = LightKind::Spot {
+                position: b.position,
+                direction: b.direction,
+                cutoff: b.cutoff,
+                exponent: b.exponent,
+                attenuation: b.attenuation,
+            };
+            let direction = Some((b.direction, b.at.direction));
+            (
+                kind,
+                [b.ambient, b.diffuse, b.specular],
+                direction,
+                b.at.position,
+            )
+        }
+        _ => {
+            let b = DirectionalLightBlock::read(slots)?;
+            let kind = LightKind::Directional {
+                direction: b.direction,
+            };
+            let direction = Some((b.direction, b.at.direction));
+            (kind, [b.ambient, b.diffuse, b.specular], direction, None)
+        }
+    };
+    if let Some((raw, at)) = direction {
+        let unit = unit(raw, at, keyword, "direction", report)?;
+        if let LightKind::Spot { direction, .. } | LightKind::Directional { direction } = &mut kind
+        {
+            *direction = unit;
+        }
+    }
+    let light = Light {
+        kind,
+        ambient,
+        diffuse,
+        specular,
+    };
+    Some((light, at))
 }

@@ -505,9 +505,7 @@ impl CheckError {
                 let diag = error(format!("unknown property `{name}` in {block}"))
                     .with_label(*span, "not a property of this block");
                 match help {
-                    PropertyHelp::DidYouMean(best) => diag
-                        .with_help(format!("did you mean `{best}`?"))
-                        .with_fix(*span, *best),
+                    PropertyHelp::DidYouMean(best) => diag.with_did_you_mean(*span, Some(best), None),
                     PropertyHelp::Colour => diag.with_help(
                         "did you mean `diffuse`? (`ambient` and `specular` colour the other terms)",
                     ),
@@ -667,57 +665,39 @@ impl CheckError {
                 } else {
                     "not defined by any `let` or `for` in scope"
                 };
-                let diag = error(format!("unknown variable `{name}`")).with_label(*span, label);
-                match suggestion {
-                    Some(best) => diag
-                        .with_help(format!("did you mean `{best}`?"))
-                        .with_fix(*span, best.clone()),
-                    None => diag,
-                }
+                error(format!("unknown variable `{name}`"))
+                    .with_label(*span, label)
+                    .with_did_you_mean(*span, suggestion.as_deref(), None)
             }
             CheckError::UnknownMaterial {
                 name,
                 span,
                 suggestion,
             } => {
-                let diag = error(format!("unknown material `{name}`"))
-                    .with_label(*span, "no material has this name");
-                match suggestion {
-                    Some(best) => diag
-                        .with_help(format!("did you mean `{best}`?"))
-                        .with_fix(*span, best.clone()),
-                    None => diag.with_help(format!(
-                        "declare it: `material {name} {{ diffuse: rgb(0.8) }}`"
-                    )),
-                }
+                let declare = format!("declare it: `material {name} {{ diffuse: rgb(0.8) }}`");
+                error(format!("unknown material `{name}`"))
+                    .with_label(*span, "no material has this name")
+                    .with_did_you_mean(*span, suggestion.as_deref(), Some(declare))
             }
             CheckError::UnknownFunction {
                 name,
                 span,
                 suggestion,
             } => {
-                let diag = error(format!("unknown function `{name}`"))
-                    .with_label(*span, "no builtin has this name");
-                match suggestion {
-                    Some(best) => diag
-                        .with_help(format!("did you mean `{best}`?"))
-                        .with_fix(*span, *best),
-                    None => diag.with_help("see docs/language.md for the builtin functions"),
-                }
+                let see = "see docs/language.md for the builtin functions".to_string();
+                error(format!("unknown function `{name}`"))
+                    .with_label(*span, "no builtin has this name")
+                    .with_did_you_mean(*span, *suggestion, Some(see))
             }
             CheckError::UnknownLightKind {
                 name,
                 span,
                 suggestion,
             } => {
-                let diag = error(format!("unknown light kind `{name}`"))
-                    .with_label(*span, "not a kind of light");
-                match suggestion {
-                    Some(best) => diag
-                        .with_help(format!("did you mean `{best}`?"))
-                        .with_fix(*span, *best),
-                    None => diag.with_help("the kinds are `point`, `spot` and `directional`"),
-                }
+                let kinds = "the kinds are `point`, `spot` and `directional`".to_string();
+                error(format!("unknown light kind `{name}`"))
+                    .with_label(*span, "not a kind of light")
+                    .with_did_you_mean(*span, *suggestion, Some(kinds))
             }
             CheckError::WrongArgumentCount {
                 function,

@@ -21,15 +21,12 @@ use glam::DVec3;
 use crate::check::error::CheckError;
 use crate::check::eval::{CONSTANTS, Evaluator};
 use crate::check::report::Reporter;
-use crate::check::schema::{
-    DirectionalLightBlock, MaterialRef, PlaneBlock, PointLightBlock, RenderBlock, SphereBlock,
-    SpotLightBlock,
-};
+use crate::check::schema::{MaterialRef, PlaneBlock, RenderBlock, SphereBlock};
 use crate::check::scope::{NameInfo, Names, Scope};
 use crate::check::value::Value;
 use crate::diag::{Diagnostics, closest};
 use crate::limits::{MAX_ITERATIONS, MAX_OBJECTS};
-use crate::scene::{Camera, Light, LightKind, Material, RenderSettings};
+use crate::scene::{Camera, Light, Material, RenderSettings};
 use crate::source::Span;
 use crate::syntax::ast::{Block, BlockKind, Expr, ExprKind, For, Ident, Item, ItemKind};
 
@@ -498,63 +495,8 @@ impl<'s> Checker<'s> {
             return;
         };
         let keyword = block.keyword;
-        let report = &mut self.report;
-        let (light, at) = match kind_name {
-            "point" => {
-                let Some(b) = PointLightBlock::read(&slots) else {
-                    return;
-                };
-                let light = Light {
-                    kind: LightKind::Point {
-                        position: b.position,
-                        attenuation: b.attenuation,
-                    },
-                    ambient: b.ambient,
-                    diffuse: b.diffuse,
-                    specular: b.specular,
-                };
-                (light, b.at.position)
-            }
-            "spot" => {
-                let Some(b) = SpotLightBlock::read(&slots) else {
-                    return;
-                };
-                let Some(direction) =
-                    block::unit(b.direction, b.at.direction, keyword, "direction", report)
-                else {
-                    return;
-                };
-                let light = Light {
-                    kind: LightKind::Spot {
-                        position: b.position,
-                        direction,
-                        cutoff: b.cutoff,
-                        exponent: b.exponent,
-                        attenuation: b.attenuation,
-                    },
-                    ambient: b.ambient,
-                    diffuse: b.diffuse,
-                    specular: b.specular,
-                };
-                (light, b.at.position)
-            }
-            _ => {
-                let Some(b) = DirectionalLightBlock::read(&slots) else {
-                    return;
-                };
-                let Some(direction) =
-                    block::unit(b.direction, b.at.direction, keyword, "direction", report)
-                else {
-                    return;
-                };
-                let light = Light {
-                    kind: LightKind::Directional { direction },
-                    ambient: b.ambient,
-                    diffuse: b.diffuse,
-                    specular: b.specular,
-                };
-                (light, None)
-            }
+        let Some((light, at)) = block::light(kind_name, &slots, keyword, &mut self.report) else {
+            return;
         };
         self.count_object(keyword);
         let at = at.map_or(keyword, |at| at.value);

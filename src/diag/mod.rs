@@ -110,6 +110,22 @@ impl Diag {
         self
     }
 
+    /// Adds "did you mean `best`?" and its fix (replace `span` by `best`), if there is a `best`;
+    /// otherwise the help `otherwise`, if any.
+    pub fn with_did_you_mean(
+        self,
+        span: Span,
+        best: Option<&str>,
+        otherwise: Option<String>,
+    ) -> Self {
+        match best {
+            Some(best) => self
+                .with_help(format!("did you mean `{best}`?"))
+                .with_fix(span, best),
+            None => self.with_help_opt(otherwise),
+        }
+    }
+
     /// The primary span, if any.
     pub fn primary_span(&self) -> Option<Span> {
         self.labels.first().map(|l| l.span)

@@ -498,21 +498,14 @@ fn unexpected(expected: &Expected, found: &Found, span: Span) -> Diag {
         Expected::CommaOrParen => ("expected `,` or `)`".into(), found_label, None),
         Expected::Item { suggestion } => {
             let keywords: Vec<String> = item_keywords().map(|k| format!("`{k}`")).collect();
-            let help = match suggestion {
-                Some(keyword) => format!("did you mean `{keyword}`?"),
-                None => format!(
-                    "items begin with {} or {}",
-                    keywords[..keywords.len() - 1].join(", "),
-                    keywords[keywords.len() - 1]
-                ),
-            };
-            let diag = Diag::error(code, format!("expected an item, found {found_text}"))
+            let list = format!(
+                "items begin with {} or {}",
+                keywords[..keywords.len() - 1].join(", "),
+                keywords[keywords.len() - 1]
+            );
+            return Diag::error(code, format!("expected an item, found {found_text}"))
                 .with_label(span, found_label)
-                .with_help(help);
-            return match suggestion {
-                Some(keyword) => diag.with_fix(span, *keyword),
-                None => diag,
-            };
+                .with_did_you_mean(span, *suggestion, Some(list));
         }
         Expected::Other(words) => (format!("expected {words}"), found_label, None),
     };

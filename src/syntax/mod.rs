@@ -68,50 +68,92 @@ pub fn parse_items<'s>(
     trivia: &mut Trivia,
     each: impl FnMut(Item<'s>),
 ) {
+    let mut reader = Reader::new(source, errors, trivia);
     match segments::cuts(source) {
-        Some(cuts) => segments::parse(source, cuts, errors, trivia, each),
-        None => drive(source, true, errors, trivia, each),
+        Some(cuts) => segments::parse(&mut reader, cuts, each),
+        None => reader.read_all(true, each),
     }
 }
 
-/// [`parse_items`], with or without the fast path (tests compare the two).
-fn drive<'s>(
+/// Reads a source item by item: what the one-thread reading and the segmented one share.
+struct Reader<'a, 's> {
+    parser: grammar::ChunkParser,
     source: &'s str,
-    fast: bool,
-    errors: &mut dyn FnMut(SyntaxError),
-    trivia: &mut Trivia,
-    mut each: impl FnMut(Item<'s>),
-) {
-    let parser = grammar::ChunkParser::new();
-    let mut at = 0;
-    loop {
-        at = skip_whitespace(source, at, trivia);
-        if at >= source.len() {
-            return;
-        }
-        at = if fast {
-            step(&parser, source, at, errors, trivia, &mut each)
-        } else {
-            plain_item(&parser, source, at, errors, trivia, &mut each)
-        };
-    }
+    errors: &'a mut dyn FnMut(SyntaxError),
+    trivia: &'a mut Trivia,
 }
 
-/// Reads the item that begins at `at`, by the fast path if it can; returns where it ends.
-fn step<'s>(
-    parser: &grammar::ChunkParser,
-    source: &'s str,
-    at: usize,
-    errors: &mut dyn FnMut(SyntaxError),
-    trivia: &mut Trivia,
-    each: &mut impl FnMut(Item<'s>),
-) -> usize {
-    match fast::item(source, at) {
-        Some((item, end)) => {
-            each(item);
-            end
+impl<'a, 's> Reader<'a, 's> {
+    fn new(
+        source: &'s str,
+        errors: &'a mut dyn FnMut(SyntaxError),
+        trivia: &'a mut Trivia,
+    ) -> Self {
+        Reader {
+            parser: grammar::ChunkParser::new(),
+            source,
+            errors,
+            trivia,
         }
-        None => plain_item(parser, source, at, errors, trivia, each),
+    }
+
+    /// Reads the whole source, with or without the fast path (tests compare the two).
+    fn read_all(&mut self, fast: bool, mut each: impl FnMut(Item<'s>)) {
+        let mut at = 0;
+        loop {
+            at = skip_whitespace(self.source, at, self.trivia);
+            if at >= self.source.len() {
+                return;
+            }
+            at = if fast {
+                self.item(at, &mut each)
+            } else {
+                self.plain_item(at, &mut each)
+            };
+        }
+    }
+
+    /// Reads the item that begins at `at`, by the fast path if it can; returns where it ends.
+    fn item(&mut self, at: usize, each: &mut impl FnMut(Item<'s>)) -> usize {
+        match fast::item(self.source, at) {
+            Some((item, end)) => {
+                each(item);
+                end
+            }
+            None => self.plain_item(at, each),
+        }
+    }
+
+    /// Parses the item that begins at `at` on the plain path; returns where it ends.
+    fn plain_item(&mut self, at: usize, each: &mut impl FnMut(Item<'s>)) -> usize {
+        let source = self.source;
+        let recent = Rc::new(RefCell::new(Recent::default()));
+        let mut splitter = Splitter::new(source, at, recent.clone());
+        let mut ctx = Ctx::new(source, recent);
+        if splitter.has_token() {
+            match self.parser.parse(&mut ctx, ItemTokens(&mut splitter)) {
+                Ok(items) => items.into_iter().for_each(&mut *each),
+                Err(error) => ctx.report(error),
+            }
+        }
+        let mut end = splitter.end().min(source.len());
+        if end <= at {
+            // The splitter takes at least one token per item; never loop on the same byte.
+            end = at + source[at..].chars().next().map_or(1, char::len_utf8);
+        }
+        // What the lexer met past the item's end, reading ahead, is met again with the next
+        // item.
+        let mut found: Vec<SyntaxError> = std::mem::take(&mut splitter.errors)
+            .into_iter()
+            .filter(|e| !e.is_lexical() || (e.span().start as usize) < end)
+            .collect();
+        // Nesting past the splitter's limits is also past the grammar's: report it once.
+        let deep = found.iter().any(SyntaxError::is_nesting);
+        found.extend(ctx.errors.into_iter().filter(|e| !(deep && e.is_nesting())));
+        found.sort_by_key(|e| e.span().start);
+        found.into_iter().for_each(&mut *self.errors);
+        splitter.lexer().trivia.drain_before(end, self.trivia);
+        end
     }
 }
 
@@ -142,43 +184,6 @@ fn skip_whitespace(source: &str, at: usize, trivia: &mut Trivia) -> usize {
     if line_ends >= 2 {
         trivia.push(Trivium::BlankLines(crate::source::Span::new(at, end)));
     }
-    end
-}
-
-/// Parses the item that begins at `at` on the plain path; returns where it ends.
-fn plain_item<'s>(
-    parser: &grammar::ChunkParser,
-    source: &'s str,
-    at: usize,
-    errors: &mut dyn FnMut(SyntaxError),
-    trivia: &mut Trivia,
-    each: &mut impl FnMut(Item<'s>),
-) -> usize {
-    let recent = Rc::new(RefCell::new(Recent::default()));
-    let mut splitter = Splitter::new(source, at, recent.clone());
-    let mut ctx = Ctx::new(source, recent);
-    if splitter.has_token() {
-        match parser.parse(&mut ctx, ItemTokens(&mut splitter)) {
-            Ok(items) => items.into_iter().for_each(&mut *each),
-            Err(error) => ctx.report(error),
-        }
-    }
-    let mut end = splitter.end().min(source.len());
-    if end <= at {
-        // The splitter takes at least one token per item; never loop on the same byte.
-        end = at + source[at..].chars().next().map_or(1, char::len_utf8);
-    }
-    // What the lexer met past the item's end, reading ahead, is met again with the next item.
-    let mut found: Vec<SyntaxError> = std::mem::take(&mut splitter.errors)
-        .into_iter()
-        .filter(|e| !e.is_lexical() || (e.span().start as usize) < end)
-        .collect();
-    // Nesting past the splitter's limits is also past the grammar's: report it once.
-    let deep = found.iter().any(SyntaxError::is_nesting);
-    found.extend(ctx.errors.into_iter().filter(|e| !(deep && e.is_nesting())));
-    found.sort_by_key(|e| e.span().start);
-    found.into_iter().for_each(errors);
-    splitter.lexer().trivia.drain_before(end, trivia);
     end
 }
 

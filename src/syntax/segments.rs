@@ -14,7 +14,7 @@ use std::sync::{Condvar, Mutex};
 
 use crate::syntax::ast::Item;
 use crate::syntax::lexer::item_keywords;
-use crate::syntax::{SyntaxError, Trivia, fast, grammar, skip_whitespace, step};
+use crate::syntax::{Reader, Trivia, fast, skip_whitespace};
 
 /// Sources at least this large are read in segments on several threads.
 const PARALLEL_MIN: usize = 512 * 1024;
@@ -214,14 +214,9 @@ impl<'s> Shared<'s> {
     }
 }
 
-/// Reads `source` as [`super::parse_items`] does, with workers reading the segments at `cuts`.
-pub fn parse<'s>(
-    source: &'s str,
-    cuts: Vec<usize>,
-    errors: &mut dyn FnMut(SyntaxError),
-    trivia: &mut Trivia,
-    mut each: impl FnMut(Item<'s>),
-) {
+/// Reads the source as [`super::parse_items`] does, with workers reading the segments at `cuts`.
+pub fn parse<'s>(reader: &mut Reader<'_, 's>, cuts: Vec<usize>, mut each: impl FnMut(Item<'s>)) {
+    let source = reader.source;
     let count = cuts.len();
     let workers = (rayon::current_num_threads() - 1).clamp(1, MAX_WINDOW);
     let shared = Shared {
@@ -238,7 +233,6 @@ pub fn parse<'s>(
         window: (2 * (workers + 1)).min(MAX_WINDOW),
         cuts,
     };
-    let parser = grammar::ChunkParser::new();
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| shared.work());
@@ -254,20 +248,20 @@ pub fn parse<'s>(
                 let segment = shared.take(k);
                 segment.items.into_iter().for_each(&mut each);
                 for trivium in segment.trivia.iter() {
-                    trivia.push(trivium);
+                    reader.trivia.push(trivium);
                 }
                 at = segment.reached;
                 k += 1;
                 continue;
             }
-            at = skip_whitespace(source, at, trivia);
+            at = skip_whitespace(source, at, reader.trivia);
             if at >= source.len() {
                 break;
             }
             if k < count && shared.cuts[k] == at {
                 continue;
             }
-            at = step(&parser, source, at, errors, trivia, &mut each);
+            at = reader.item(at, &mut each);
         }
         shared.finish();
     });

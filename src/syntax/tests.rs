@@ -16,9 +16,8 @@ fn read(source: &str, fast: bool) -> String {
     let mut items = Vec::new();
     let mut errors = Vec::new();
     let mut trivia = Trivia::default();
-    drive(source, fast, &mut |e| errors.push(e), &mut trivia, |item| {
-        items.push(item)
-    });
+    Reader::new(source, &mut |e| errors.push(e), &mut trivia)
+        .read_all(fast, |item| items.push(item));
     format!("{items:?}\n{errors:?}\n{trivia:?}")
 }
 
@@ -28,7 +27,6 @@ fn assert_paths_agree(source: &str) {
 
 /// Checks the contract at every byte where the fast path reads an item.
 fn assert_contract(source: &str) -> usize {
-    let parser = grammar::ChunkParser::new();
     let mut taken = 0;
     for at in (0..source.len()).filter(|&i| source.is_char_boundary(i)) {
         let Some((item, end)) = fast::item(source, at) else {
@@ -38,14 +36,8 @@ fn assert_contract(source: &str) -> usize {
         let mut plain = Vec::new();
         let mut errors = Vec::new();
         let mut trivia = Trivia::default();
-        let plain_end = plain_item(
-            &parser,
-            source,
-            at,
-            &mut |e| errors.push(e),
-            &mut trivia,
-            &mut |i| plain.push(i),
-        );
+        let plain_end = Reader::new(source, &mut |e| errors.push(e), &mut trivia)
+            .plain_item(at, &mut |i| plain.push(i));
         let context = &source[at..end];
         assert!(errors.is_empty(), "{context:?}: {errors:?}");
         assert_eq!(plain_end, end, "{context:?}");
@@ -275,9 +267,9 @@ fn segments_read_what_one_thread_reads() {
         let mut items = Vec::new();
         let mut errors = Vec::new();
         let mut trivia = Trivia::default();
-        segments::parse(&text, cuts, &mut |e| errors.push(e), &mut trivia, |item| {
-            items.push(item)
-        });
+        let mut push = |e| errors.push(e);
+        let mut reader = Reader::new(&text, &mut push, &mut trivia);
+        segments::parse(&mut reader, cuts, |item| items.push(item));
         let segmented = format!("{items:?}\n{errors:?}\n{trivia:?}");
         assert_eq!(segmented, read(&text, false), "{broken:?}");
     }
