@@ -175,17 +175,28 @@ impl<'s> Shared<'s> {
         }
     }
 
-    /// Segment `k`, read by a worker (waiting for it) or by this thread if none began it.
+    /// Segment `k`, read by a worker (waiting for it) or by this thread if none began it. While
+    /// a worker reads it, this thread reads a later segment no worker has begun rather than wait,
+    /// so that a machine whose other cores are busy runs at one thread's speed, not slower.
     fn take(&self, k: usize) -> Segment<'s> {
         let segment = if !self.claimed[k].swap(true, Ordering::AcqRel) {
             read_segment(self.source, self.cuts[k], self.end_of(k))
         } else {
-            let mut state = self.lock();
             loop {
+                let mut state = self.lock();
                 if let Some(segment) = state.ready[k].take() {
                     break segment;
                 }
-                state = self.changed.wait(state).unwrap_or_else(|e| e.into_inner());
+                let ahead = (k + 1..(state.passed + self.window).min(self.cuts.len()))
+                    .find(|&j| !self.claimed[j].swap(true, Ordering::AcqRel));
+                match ahead {
+                    Some(j) => {
+                        drop(state);
+                        let segment = read_segment(self.source, self.cuts[j], self.end_of(j));
+                        self.lock().ready[j] = Some(segment);
+                    }
+                    None => drop(self.changed.wait(state).unwrap_or_else(|e| e.into_inner())),
+                }
             }
         };
         self.pass(k);
