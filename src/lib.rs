@@ -19,9 +19,9 @@ pub mod syntax;
 pub mod viewer;
 
 /// mimalloc, for every binary that links rayq (the `rayq` command, tests, benchmarks): the
-/// parallel parse builds syntax trees on one thread that another thread checks, and with glibc's
-/// malloc that took half as much CPU time again as the same work on one thread (ARCHITECTURE.md,
-/// "Memory"). Embedders who bring their own allocator turn the `mimalloc` feature off.
+/// threaded parse builds syntax trees on one thread that another thread checks and frees, which
+/// glibc's malloc serialises on its arenas' locks (ARCHITECTURE.md, "Memory"). Embedders who
+/// bring their own allocator turn the `mimalloc` feature off.
 #[cfg(feature = "mimalloc")]
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;

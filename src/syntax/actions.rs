@@ -150,8 +150,8 @@ impl<'s> Ctx<'s> {
     }
 
     /// `-e`. A number literal written right after the sign (`-2.5`, `- 2.5`) makes one negative
-    /// number node, not two: a third of a generated scene's numbers are negative, and the boxed
-    /// node was an allocation each. Anything else, a literal in parentheses included, is a
+    /// number node, not two: a third of a generated scene's numbers are negative, and a boxed
+    /// negation would be an allocation each. Anything else, a literal in parentheses included, is a
     /// negation, which counts towards the depth limit like every other operator.
     pub fn neg(&mut self, e: Expr<'s>, span: Span) -> Expr<'s> {
         if let ExprKind::Number(x) = e.kind

@@ -129,22 +129,39 @@ pub enum Token<'s> {
     Invalid,
 }
 
-/// The keywords, each with its token: the one table of reserved words (item keywords first, the
-/// commonest first, as messages list them).
-pub const KEYWORDS: &[(&str, Token<'static>)] = &[
-    ("sphere", Token::Sphere),
-    ("plane", Token::Plane),
-    ("light", Token::Light),
-    ("material", Token::Material),
-    ("camera", Token::Camera),
-    ("render", Token::Render),
-    ("let", Token::Let),
-    ("for", Token::For),
-    ("in", Token::In),
-    ("true", Token::True),
-    ("false", Token::False),
-    ("auto", Token::Auto),
-];
+/// Declares the keyword table and its lookup from one list.
+macro_rules! keywords {
+    ($($word:literal => $token:ident,)*) => {
+        /// The keywords, each with its token: the one table of reserved words (item keywords
+        /// first, the commonest first, as messages list them). The logos attributes on
+        /// [`Token`] and the grammar's terminals name them too; a test checks they agree.
+        pub const KEYWORDS: &[(&str, Token<'static>)] = &[$(($word, Token::$token),)*];
+
+        /// The keyword token of a word, if it is one (a `match`, which the compiler turns into
+        /// a switch on the length).
+        pub fn keyword(word: &str) -> Option<Token<'static>> {
+            match word {
+                $($word => Some(Token::$token),)*
+                _ => None,
+            }
+        }
+    };
+}
+
+keywords! {
+    "sphere" => Sphere,
+    "plane" => Plane,
+    "light" => Light,
+    "material" => Material,
+    "camera" => Camera,
+    "render" => Render,
+    "let" => Let,
+    "for" => For,
+    "in" => In,
+    "true" => True,
+    "false" => False,
+    "auto" => Auto,
+}
 
 impl Token<'_> {
     /// The fixed text of keyword and punctuation tokens (empty for the others).
@@ -189,26 +206,6 @@ impl Token<'_> {
                 | Token::For
         )
     }
-}
-
-/// The keyword token of a word, if it is one (what [`KEYWORDS`] says, as a `match` the compiler
-/// turns into a switch on the length; a test checks the two agree).
-pub fn keyword(word: &str) -> Option<Token<'static>> {
-    Some(match word {
-        "sphere" => Token::Sphere,
-        "plane" => Token::Plane,
-        "light" => Token::Light,
-        "material" => Token::Material,
-        "camera" => Token::Camera,
-        "render" => Token::Render,
-        "let" => Token::Let,
-        "for" => Token::For,
-        "in" => Token::In,
-        "true" => Token::True,
-        "false" => Token::False,
-        "auto" => Token::Auto,
-        _ => return None,
-    })
 }
 
 /// The item keywords, for did-you-mean suggestions on garbage at the top level.
