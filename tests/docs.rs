@@ -45,6 +45,7 @@ fn type_word(ty: Type) -> &'static str {
         Type::Material => "material name",
         Type::NumberOrAuto => "number or `auto`",
         Type::Auto => "`auto`",
+        Type::List => "list",
     }
 }
 

@@ -91,6 +91,18 @@ const TOKENS: &[&str] = &[
     "\"",
     "é",
     "\u{FFFD}",
+    "if",
+    "else",
+    "%",
+    "==",
+    "<",
+    "&&",
+    "||",
+    "!",
+    "[",
+    "]",
+    "mod",
+    "len",
 ];
 
 fn scene_text(name: &str) -> String {

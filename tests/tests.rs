@@ -5,6 +5,7 @@ mod cli;
 mod comments;
 mod docs;
 mod hard;
+mod language;
 mod numerics;
 mod parse;
 mod render;

@@ -6,9 +6,9 @@ use glam::DVec3;
 
 use crate::check::error::{CheckError, OutOfRange, PropertyHelp};
 use crate::check::eval::Evaluator;
-use crate::check::report::Reporter;
+use crate::check::report::Sink;
 use crate::check::schema::{
-    At, CameraBlock, DirectionalLightBlock, LIGHT_KINDS, MaterialBlock, PlaneBlock,
+    At, CameraBlock, DirectionalLightBlock, LIGHT_KINDS, LIGHT_SLOTS, MaterialBlock, PlaneBlock,
     PointLightBlock, Prop, Range, Schema, Slots, SpotLightBlock,
 };
 use crate::check::value::{Type, Value};
@@ -20,13 +20,19 @@ use crate::syntax::ast::{Block, BlockKind};
 impl<'s> Evaluator<'_, 's> {
     /// Evaluates a block's properties against `schema` into slots. `None` if anything was
     /// wrong (and reported); `block_name` names the block in messages (`` `sphere` ``).
-    pub fn block(&mut self, block: &Block<'s>, schema: &Schema, block_name: &str) -> Option<Slots> {
+    pub fn block<const N: usize>(
+        &mut self,
+        block: &Block<'s>,
+        schema: &Schema,
+        block_name: &str,
+    ) -> Option<Slots<N>> {
+        debug_assert!(schema.props.len() <= N, "slots for {}", schema.keyword);
         let mut slots = Slots::default();
         let mut ok = !block.had_errors;
         for property in &block.properties {
             let name = property.name;
             let Some(slot) = schema.slot(name.name) else {
-                self.report.report(CheckError::UnknownProperty {
+                self.error(CheckError::UnknownProperty {
                     name: name.name.to_string(),
                     span: name.span,
                     block: block_name.to_string(),
@@ -37,7 +43,7 @@ impl<'s> Evaluator<'_, 's> {
             };
             let prop = schema.props[slot];
             if let Some((_, earlier)) = slots.get(slot) {
-                self.report.report(CheckError::DuplicateProperty {
+                self.error(CheckError::DuplicateProperty {
                     name: prop.name,
                     span: name.span,
                     earlier: earlier.name,
@@ -49,7 +55,7 @@ impl<'s> Evaluator<'_, 's> {
             let checked = self
                 .eval(&property.value)
                 .and_then(|value| self.typed(value, prop, span))
-                .filter(|value| in_range(*value, prop, span, self.report));
+                .filter(|value| in_range(value, prop, span, self));
             match checked {
                 Some(value) => slots.set(
                     slot,
@@ -75,7 +81,7 @@ impl<'s> Evaluator<'_, 's> {
             .map(|(_, p)| p.name)
             .collect();
         if !missing.is_empty() {
-            self.report.report(CheckError::MissingProperty {
+            self.error(CheckError::MissingProperty {
                 block: block_name.to_string(),
                 keyword: block.kind.keyword(),
                 span: block.keyword,
@@ -88,24 +94,25 @@ impl<'s> Evaluator<'_, 's> {
 
     /// Checks a value against the property's type.
     fn typed(&mut self, value: Value, prop: Prop, span: Span) -> Option<Value> {
-        let ok = match (prop.ty, value) {
+        let ok = match (prop.ty, &value) {
             (Type::Number | Type::Integer, Value::Number(_)) => true,
             (Type::NumberOrAuto, Value::Number(_) | Value::Auto) => true,
             (Type::Vector, Value::Vector(_)) => true,
             (Type::Color, Value::Color(_)) => true,
             (Type::Bool, Value::Bool(_)) => true,
             (Type::Material, Value::Name(id)) => {
-                self.names.use_as_material(id, span);
+                self.names.use_as_material(*id, Some(span));
                 true
             }
+            (Type::Material, Value::Material(_)) => true,
             (_, Value::Name(id)) => {
-                self.not_a_value(id, span);
+                self.not_a_value(*id, span);
                 return None;
             }
             _ => false,
         };
         if !ok {
-            self.report.report(CheckError::WrongType {
+            self.error(CheckError::WrongType {
                 property: prop.name,
                 expected: prop.ty,
                 found: value.ty(),
@@ -114,12 +121,12 @@ impl<'s> Evaluator<'_, 's> {
             });
             return None;
         }
-        if let (Type::Integer, Value::Number(x)) = (prop.ty, value)
+        if let (Type::Integer, Value::Number(x)) = (prop.ty, &value)
             && x.fract() != 0.0
         {
-            self.report.report(CheckError::PropertyNotInteger {
+            self.error(CheckError::PropertyNotInteger {
                 property: prop.name,
-                found: x,
+                found: *x,
                 span,
             });
             return None;
@@ -129,33 +136,33 @@ impl<'s> Evaluator<'_, 's> {
 }
 
 /// Checks a typed value against the property's range.
-fn in_range(value: Value, prop: Prop, span: Span, report: &mut Reporter<'_>) -> bool {
+fn in_range(value: &Value, prop: Prop, span: Span, report: &mut impl Sink) -> bool {
     let problem = match (prop.range, value) {
-        (_, Value::Color(c)) if c.min_element() < 0.0 => Some(OutOfRange::NegativeColor(c)),
-        (Range::Positive, Value::Number(x)) if x <= 0.0 => Some(OutOfRange::NotPositive(x)),
-        (Range::NonNegative, Value::Number(x)) if x < 0.0 => Some(OutOfRange::Negative(x)),
-        (Range::Unit, Value::Number(x)) if !(0.0..=1.0).contains(&x) => {
+        (_, Value::Color(c)) if c.min_element() < 0.0 => Some(OutOfRange::NegativeColor(*c)),
+        (Range::Positive, &Value::Number(x)) if x <= 0.0 => Some(OutOfRange::NotPositive(x)),
+        (Range::NonNegative, &Value::Number(x)) if x < 0.0 => Some(OutOfRange::Negative(x)),
+        (Range::Unit, &Value::Number(x)) if !(0.0..=1.0).contains(&x) => {
             Some(OutOfRange::NotUnit(x))
         }
-        (Range::NonZero, Value::Vector(v)) if v == DVec3::ZERO => Some(OutOfRange::ZeroVector),
-        (Range::Int(lo, hi), Value::Number(x)) if x < f64::from(lo) || x > f64::from(hi) => {
+        (Range::NonZero, Value::Vector(v)) if *v == DVec3::ZERO => Some(OutOfRange::ZeroVector),
+        (Range::Int(lo, hi), &Value::Number(x)) if x < f64::from(lo) || x > f64::from(hi) => {
             Some(OutOfRange::Int(lo, hi, x))
         }
-        (Range::Fov, Value::Number(x)) if !(x > 0.0 && x < 180.0) => Some(OutOfRange::Fov(x)),
-        (Range::SpotCutoff, Value::Number(x)) if !((0.0..=90.0).contains(&x) || x == 180.0) => {
+        (Range::Fov, &Value::Number(x)) if !(x > 0.0 && x < 180.0) => Some(OutOfRange::Fov(x)),
+        (Range::SpotCutoff, &Value::Number(x)) if !((0.0..=90.0).contains(&x) || x == 180.0) => {
             Some(OutOfRange::SpotCutoff(x))
         }
         (Range::Attenuation, Value::Vector(v)) if v.min_element() < 0.0 => {
             Some(OutOfRange::NegativeAttenuation)
         }
-        (Range::Attenuation, Value::Vector(v)) if v == DVec3::ZERO => {
+        (Range::Attenuation, Value::Vector(v)) if *v == DVec3::ZERO => {
             Some(OutOfRange::ZeroAttenuation)
         }
         _ => None,
     };
     match problem {
         Some(problem) => {
-            report.report(CheckError::OutOfRange {
+            report.problem(CheckError::OutOfRange {
                 property: prop.name,
                 problem,
                 span,
@@ -195,14 +202,14 @@ pub fn unit(
     at: Option<At>,
     keyword: Span,
     property: &'static str,
-    report: &mut Reporter<'_>,
+    report: &mut impl Sink,
 ) -> Option<DVec3> {
     let length = v.length();
     let unit = v / length;
     if length.is_normal() && unit.is_finite() && unit != DVec3::ZERO {
         return Some(unit);
     }
-    report.report(CheckError::CannotNormalise {
+    report.problem(CheckError::CannotNormalise {
         property,
         length,
         span: value_or(at, keyword),
@@ -211,7 +218,7 @@ pub fn unit(
 }
 
 /// A camera that can form an image, or a report of why it cannot.
-pub fn camera(b: &CameraBlock, keyword: Span, report: &mut Reporter<'_>) -> Camera {
+pub fn camera(b: &CameraBlock, keyword: Span, report: &mut impl Sink) -> Camera {
     let camera = Camera {
         eye: b.eye,
         look_at: b.look_at,
@@ -222,7 +229,7 @@ pub fn camera(b: &CameraBlock, keyword: Span, report: &mut Reporter<'_>) -> Came
     let eye = value_or(b.at.eye, keyword);
     let look_at = value_or(b.at.look_at, keyword);
     if forward == DVec3::ZERO || !forward.length().is_normal() {
-        report.report(CheckError::EyeAtLookAt {
+        report.problem(CheckError::EyeAtLookAt {
             look_at,
             point: camera.look_at,
             eye,
@@ -235,7 +242,7 @@ pub fn camera(b: &CameraBlock, keyword: Span, report: &mut Reporter<'_>) -> Came
     if sin.is_nan() || sin < 1e-9 {
         // Suggest the axis least aligned with the view direction.
         let f = forward.normalize().abs();
-        report.report(CheckError::UpParallel {
+        report.problem(CheckError::UpParallel {
             up: b.at.up.map(|at| (at.value, camera.up)),
             look_at,
             eye,
@@ -245,17 +252,10 @@ pub fn camera(b: &CameraBlock, keyword: Span, report: &mut Reporter<'_>) -> Came
     camera
 }
 
-/// The material, warning when its reflectivity and transparency add up to more than 1.
-pub fn material(b: &MaterialBlock, keyword: Span, report: &mut Reporter<'_>) -> Material {
-    let sum = b.reflectivity + b.transparency;
-    if sum > 1.0 {
-        report.report(CheckError::EnergyGain {
-            sum,
-            reflectivity: value_or(b.at.reflectivity, keyword),
-            transparency: value_or(b.at.transparency, keyword),
-        });
-    }
-    Material {
+/// The material of a block, warning when its reflectivity and transparency add up to more
+/// than 1.
+pub fn material(b: &MaterialBlock, keyword: Span, report: &mut impl Sink) -> Material {
+    let material = Material {
         ambient: b.ambient,
         diffuse: b.diffuse,
         specular: b.specular,
@@ -264,16 +264,31 @@ pub fn material(b: &MaterialBlock, keyword: Span, report: &mut Reporter<'_>) -> 
         reflectivity: b.reflectivity,
         transparency: b.transparency,
         ior: b.ior,
+    };
+    material_energy(&material, b, keyword, report);
+    material
+}
+
+/// Warns when a material's reflectivity and transparency add up to more than 1, labelling
+/// where `own` writes them (or its keyword, for values from the defaults or a base).
+pub fn material_energy(m: &Material, own: &MaterialBlock, keyword: Span, report: &mut impl Sink) {
+    let sum = m.reflectivity + m.transparency;
+    if sum > 1.0 {
+        report.problem(CheckError::EnergyGain {
+            sum,
+            reflectivity: value_or(own.at.reflectivity, keyword),
+            transparency: value_or(own.at.transparency, keyword),
+        });
     }
 }
 
 /// A plane's unit normal and offset, or `None` if it is given both ways or cannot be
 /// normalised (reported).
-pub fn plane(b: &PlaneBlock, keyword: Span, report: &mut Reporter<'_>) -> Option<(DVec3, f64)> {
+pub fn plane(b: &PlaneBlock, keyword: Span, report: &mut impl Sink) -> Option<(DVec3, f64)> {
     let normal = unit(b.normal, b.at.normal, keyword, "normal", report)?;
     let offset = match (b.offset, b.point, b.at.offset, b.at.point) {
         (Some(_), Some(_), Some(offset), Some(point)) => {
-            report.report(CheckError::ConflictingOffsetAndPoint {
+            report.problem(CheckError::ConflictingOffsetAndPoint {
                 point: point.name,
                 offset: offset.name,
             });
@@ -291,9 +306,9 @@ pub fn plane(b: &PlaneBlock, keyword: Span, report: &mut Reporter<'_>) -> Option
 /// and where its position is written.
 pub fn light(
     kind: &str,
-    slots: &Slots,
+    slots: &Slots<LIGHT_SLOTS>,
     keyword: Span,
-    report: &mut Reporter<'_>,
+    report: &mut impl Sink,
 ) -> Option<(Light, Option<At>)> {
     let (mut kind, [ambient, diffuse, specular], direction, at) = match kind {
         "point" => {

@@ -153,6 +153,106 @@ pub enum CheckError {
         /// The arguments' types and spans.
         args: Vec<(Type, Span)>,
     },
+    /// `!1`
+    CannotNot {
+        /// What it is.
+        found: Type,
+        /// The operand.
+        span: Span,
+    },
+    /// `(1, 2, 3) < (1, 2, 3)`, `1 == true`
+    BadComparison {
+        /// The operator.
+        op: &'static str,
+        /// The operands' types.
+        types: [Type; 2],
+        /// The operator's span.
+        span: Span,
+        /// The operands' spans.
+        operands: [Span; 2],
+        /// Whether the left operand is itself a comparison (`a < b < c`).
+        chained: bool,
+    },
+    /// `1 && true`
+    BadLogic {
+        /// The operator.
+        op: &'static str,
+        /// The operands' types.
+        types: [Type; 2],
+        /// The operator's span.
+        span: Span,
+        /// The operands' spans.
+        operands: [Span; 2],
+    },
+    /// `if 1 { ... }`
+    ConditionNotBool {
+        /// What it is.
+        found: Type,
+        /// The condition.
+        span: Span,
+    },
+    /// `if c { 1 } else { (1, 2, 3) }`
+    BranchTypes {
+        /// The branches' types.
+        types: [Type; 2],
+        /// The branches.
+        spans: [Span; 2],
+    },
+    /// `[]`
+    EmptyList {
+        /// The list.
+        span: Span,
+    },
+    /// `[1, (1, 2, 3)]`
+    MixedList {
+        /// The first element's type and span.
+        first: (Type, Span),
+        /// The first element of another type.
+        other: (Type, Span),
+    },
+    /// `[1, 2][2]`
+    IndexOutOfRange {
+        /// The index.
+        index: f64,
+        /// The list's length.
+        len: usize,
+        /// The index expression.
+        span: Span,
+        /// The list.
+        list: Span,
+    },
+    /// `[1, 2][0.5]`
+    IndexNotInteger {
+        /// The index.
+        found: f64,
+        /// Where.
+        span: Span,
+    },
+    /// `5[0]`, `for x in 5 { }`
+    NotAList {
+        /// What it is.
+        found: Type,
+        /// Where.
+        span: Span,
+        /// What needed a list ("only a list can be indexed").
+        need: &'static str,
+    },
+    /// Lists (with loops) passing the iteration limit.
+    ListOverLimit {
+        /// The list.
+        span: Span,
+        /// The limit.
+        limit: u64,
+    },
+    /// `material a: b { }` and `material b: a { }`
+    CyclicMaterial {
+        /// The materials around the circle, from the first.
+        chain: Vec<String>,
+        /// The first's base.
+        span: Span,
+        /// The other bases of the circle.
+        others: Vec<Span>,
+    },
     /// `glass * 2`, `radius: glass`
     MaterialNotValue {
         /// The material.
@@ -168,8 +268,9 @@ pub enum CheckError {
         span: Span,
         /// A variable or material close to it.
         suggestion: Option<String>,
-        /// Whether it stands alone as a `let`'s value (so it could have been a material).
-        in_let: bool,
+        /// Whether it is written where a material could stand (a `let`'s value, a list), not
+        /// in arithmetic.
+        could_be_material: bool,
     },
     /// `material: glas`
     UnknownMaterial {
@@ -242,6 +343,8 @@ pub enum CheckError {
         keyword: &'static str,
         /// The keyword.
         span: Span,
+        /// Whether it is inside an `if` (else a `for` loop).
+        in_if: bool,
     },
     /// `plane { normal: (0, 1, 0), offset: 1, point: (0, 1, 0) }`
     ConflictingOffsetAndPoint {
@@ -425,7 +528,17 @@ impl CheckError {
             | CheckError::ComponentNotNumber { .. }
             | CheckError::BadOperands { .. }
             | CheckError::BadArguments { .. }
+            | CheckError::CannotNot { .. }
+            | CheckError::BadComparison { .. }
+            | CheckError::BadLogic { .. }
+            | CheckError::ConditionNotBool { .. }
+            | CheckError::BranchTypes { .. }
+            | CheckError::NotAList { .. }
             | CheckError::MaterialNotValue { .. } => Code::TypeMismatch,
+            CheckError::EmptyList { .. } => Code::EmptyList,
+            CheckError::MixedList { .. } => Code::MixedList,
+            CheckError::IndexOutOfRange { .. } => Code::IndexOutOfRange,
+            CheckError::CyclicMaterial { .. } => Code::CyclicMaterial,
             CheckError::UnknownVariable { .. } => Code::UnknownVariable,
             CheckError::UnknownMaterial { .. } => Code::UnknownMaterial,
             CheckError::UnknownFunction { .. } => Code::UnknownFunction,
@@ -440,15 +553,15 @@ impl CheckError {
             CheckError::DivisionByZero { .. } => Code::DivisionByZero,
             CheckError::Domain { .. } | CheckError::NotFinite { .. } => Code::NonFinite,
             CheckError::OutOfRange { .. } | CheckError::CannotNormalise { .. } => Code::OutOfRange,
-            CheckError::PropertyNotInteger { .. } | CheckError::BoundNotInteger { .. } => {
-                Code::NotInteger
-            }
+            CheckError::PropertyNotInteger { .. }
+            | CheckError::BoundNotInteger { .. }
+            | CheckError::IndexNotInteger { .. } => Code::NotInteger,
             CheckError::EyeAtLookAt { .. } | CheckError::UpParallel { .. } => {
                 Code::DegenerateCamera
             }
-            CheckError::LoopOverLimit { .. } | CheckError::ObjectOverLimit { .. } => {
-                Code::TooManyObjects
-            }
+            CheckError::LoopOverLimit { .. }
+            | CheckError::ObjectOverLimit { .. }
+            | CheckError::ListOverLimit { .. } => Code::TooManyObjects,
             CheckError::UnusedMaterial { .. } => Code::UnusedMaterial,
             CheckError::UnusedVariable { .. } => Code::UnusedVariable,
             CheckError::NoLights { .. } => Code::NoLights,
@@ -482,6 +595,25 @@ impl CheckError {
             CheckError::MisplacedItem { .. }
                 | CheckError::LoopOverLimit { .. }
                 | CheckError::ObjectOverLimit { .. }
+                | CheckError::ListOverLimit { .. }
+        )
+    }
+
+    /// Whether it depends on the values computed, not only on their types: such problems are
+    /// not reported for the branch of an `if` not taken (`if i > 0 { 1 / i } else { 0 }`),
+    /// which is evaluated only for its type.
+    pub fn depends_on_values(&self) -> bool {
+        matches!(
+            self,
+            CheckError::DivisionByZero { .. }
+                | CheckError::Domain { .. }
+                | CheckError::NotFinite { .. }
+                | CheckError::OutOfRange { .. }
+                | CheckError::CannotNormalise { .. }
+                | CheckError::PropertyNotInteger { .. }
+                | CheckError::IndexOutOfRange { .. }
+                | CheckError::IndexNotInteger { .. }
+                | CheckError::EnergyGain { .. }
         )
     }
 
@@ -650,17 +782,138 @@ impl CheckError {
                 }
                 diag
             }
+            CheckError::CannotNot { found, span } => {
+                error(format!("`!` takes a boolean, found {}", found.describe()))
+                    .with_label(*span, format!("this is {}", found.describe()))
+            }
+            CheckError::BadComparison {
+                op,
+                types: [a, b],
+                span,
+                operands: [sa, sb],
+                chained,
+            } => {
+                let what = if a == b {
+                    format!("two {}", a.plural())
+                } else {
+                    format!("{} and {}", a.describe(), b.describe())
+                };
+                let help = if *chained {
+                    Some("to test both, join two comparisons: `a < b && b < c`".to_string())
+                } else if a == b && matches!(a, Type::Vector | Type::Color) {
+                    Some(format!(
+                        "{} are compared with `==` and `!=` only",
+                        a.plural()
+                    ))
+                } else {
+                    None
+                };
+                error(format!("cannot compare {what} with `{op}`"))
+                    .with_label(*span, format!("`{op}` is not defined for these"))
+                    .with_label(*sa, format!("this is {}", a.describe()))
+                    .with_label(*sb, format!("this is {}", b.describe()))
+                    .with_help_opt(help)
+            }
+            CheckError::BadLogic {
+                op,
+                types: [a, b],
+                span,
+                operands: [sa, sb],
+            } => error(format!(
+                "`{op}` takes two booleans, found {} and {}",
+                a.describe(),
+                b.describe()
+            ))
+            .with_label(*span, format!("`{op}` joins conditions"))
+            .with_label(*sa, format!("this is {}", a.describe()))
+            .with_label(*sb, format!("this is {}", b.describe()))
+            .with_help("compare numbers first: `i > 0 && i < 10`"),
+            CheckError::ConditionNotBool { found, span } => error(format!(
+                "the condition of `if` must be a boolean, found {}",
+                found.describe()
+            ))
+            .with_label(*span, format!("this is {}", found.describe()))
+            .with_help("compare it: `if i % 2 == 0 { ... }`"),
+            CheckError::BranchTypes {
+                types: [a, b],
+                spans: [sa, sb],
+            } => error(format!(
+                "the branches of `if` give {} and {}",
+                a.describe(),
+                b.describe()
+            ))
+            .with_label(*sb, format!("this is {}", b.describe()))
+            .with_label(*sa, format!("this is {}", a.describe()))
+            .with_help("both branches must give a value of one type"),
+            CheckError::EmptyList { span } => error("a list needs at least one element".into())
+                .with_label(*span, "this list is empty")
+                .with_help("a list holds values of one type, and an empty one has none"),
+            CheckError::MixedList {
+                first: (a, sa),
+                other: (b, sb),
+            } => error(format!(
+                "a list holds values of one type, found {} and {}",
+                a.describe(),
+                b.describe()
+            ))
+            .with_label(*sb, format!("this is {}", b.describe()))
+            .with_label(*sa, format!("the first element is {}", a.describe())),
+            CheckError::IndexOutOfRange {
+                index,
+                len,
+                span,
+                list,
+            } => {
+                let plural = if *len == 1 { "" } else { "s" };
+                error(format!(
+                    "index {} is out of range for a list of {len} element{plural}",
+                    fmt_num(*index)
+                ))
+                .with_label(*span, format!("the indices are 0 to {}", len.saturating_sub(1)))
+                .with_label(*list, format!("{len} element{plural}"))
+            }
+            CheckError::IndexNotInteger { found, span } => error(format!(
+                "an index must be a whole number, found {}",
+                fmt_num(*found)
+            ))
+            .with_label(*span, "not a whole number")
+            .with_help("round it with `floor(...)` or `round(...)`"),
+            CheckError::NotAList { found, span, need } => {
+                error(format!("{need}, found {}", found.describe()))
+                    .with_label(*span, format!("this is {}", found.describe()))
+            }
+            CheckError::ListOverLimit { span, limit } => error(format!(
+                "this list would bring the lists and loops past {limit} elements and iterations"
+            ))
+            .with_label(*span, "too many")
+            .with_help("make the lists or loops smaller, or raise the limit with `--max-objects`"),
+            CheckError::CyclicMaterial {
+                chain,
+                span,
+                others,
+            } => {
+                let mut diag = error(format!(
+                    "material `{}` starts from itself: {}",
+                    chain[0],
+                    chain.join(": ")
+                ))
+                .with_label(*span, "it starts from here");
+                for other in others {
+                    diag = diag.with_label(*other, "which starts from here");
+                }
+                diag.with_help("one of these materials must start from no other, or another one")
+            }
             CheckError::MaterialNotValue { name, span } => {
-                error(format!("`{name}` is a material, not a value"))
+                error(format!("{name} is a material, not a value"))
                     .with_label(*span, "a material name cannot be used in arithmetic")
             }
             CheckError::UnknownVariable {
                 name,
                 span,
                 suggestion,
-                in_let,
+                could_be_material,
             } => {
-                let label = if *in_let {
+                let label = if *could_be_material {
                     "not a variable in scope, and no material has this name"
                 } else {
                     "not defined by any `let` or `for` in scope"
@@ -739,10 +992,19 @@ impl CheckError {
                 .with_label(*span, "second one here")
                 .with_label(*earlier, "first one here")
                 .with_help("merge their properties into one block"),
-            CheckError::MisplacedItem { keyword, span } => {
-                error(format!("`{keyword}` cannot be inside a `for` loop"))
+            CheckError::MisplacedItem {
+                keyword,
+                span,
+                in_if,
+            } => {
+                let (inside, out_of) = if *in_if {
+                    ("an `if`", "the `if`")
+                } else {
+                    ("a `for` loop", "the loop")
+                };
+                error(format!("`{keyword}` cannot be inside {inside}"))
                     .with_label(*span, "only allowed at the top level of the file")
-                    .with_help(format!("move the `{keyword}` block out of the loop"))
+                    .with_help(format!("move the `{keyword}` block out of {out_of}"))
             }
             CheckError::ConflictingOffsetAndPoint { point, offset } => {
                 error("a plane takes `offset` or `point`, not both".into())

@@ -1,15 +1,17 @@
-//! Checking: evaluates `let` and `for`, types every value, validates every block, and collects
-//! every problem as a diagnostic. The result is a [`Checked`] program: evaluated, typed records
-//! that still carry names and spans, for `lower` to turn into a `Scene`.
+//! Checking: evaluates `let`, `for` and `if`, types every value, validates every block, and
+//! collects every problem as a diagnostic. The result is a [`Checked`] program: evaluated, typed
+//! records that still carry names and spans, for `lower` to turn into a `Scene`.
 //!
 //! The parts: [`scope`] (variables, and names that may be materials), [`eval`] (expressions),
-//! [`block`] (properties against [`schema`]), [`warnings`] (whole-scene checks), [`error`] (every
-//! problem and its wording) and [`report`] (each once, with its loop iteration). This file walks
-//! the items, runs the loops within their limits and keeps the checked records.
+//! [`block`] (properties against [`schema`]), [`materials`] (named, derived and written in
+//! place), [`warnings`] (whole-scene checks), [`error`] (every problem and its wording) and
+//! [`report`] (each once, with its loop iteration). This file walks the items, runs the loops
+//! within their limits and keeps the checked records.
 
 pub mod block;
 pub mod error;
 pub mod eval;
+pub mod materials;
 pub mod report;
 pub mod schema;
 pub mod scope;
@@ -19,16 +21,17 @@ mod warnings;
 use glam::DVec3;
 
 use crate::check::error::CheckError;
-use crate::check::eval::{CONSTANTS, Evaluator};
+use crate::check::eval::{Budget, CONSTANTS, Evaluator};
+use crate::check::materials::{CheckedMaterial, Materials};
 use crate::check::report::Reporter;
-use crate::check::schema::{MaterialRef, PlaneBlock, RenderBlock, SphereBlock};
+use crate::check::schema::{LIGHT_SLOTS, MaterialValue, PlaneBlock, RenderBlock, SphereBlock};
 use crate::check::scope::{NameInfo, Names, Scope};
 use crate::check::value::Value;
 use crate::diag::{Diagnostics, closest};
 use crate::limits::{MAX_ITERATIONS, MAX_OBJECTS};
-use crate::scene::{Camera, Light, Material, RenderSettings};
+use crate::scene::{Camera, Light, RenderSettings};
 use crate::source::Span;
-use crate::syntax::ast::{Block, BlockKind, Expr, ExprKind, For, Ident, Item, ItemKind};
+use crate::syntax::ast::{Block, BlockKind, Expr, For, Ident, If, Item, ItemKind, Over};
 
 /// Limits on what loops may generate, so that no scene makes the checker run or allocate
 /// without bound.
@@ -36,7 +39,8 @@ use crate::syntax::ast::{Block, BlockKind, Expr, ExprKind, For, Ident, Item, Ite
 pub struct Limits {
     /// Spheres, planes and lights, in all.
     pub max_objects: u64,
-    /// Loop iterations, in all (so that loops generating nothing are bounded too).
+    /// Loop iterations and list elements, in all (so that loops generating nothing are
+    /// bounded too).
     pub max_iterations: u64,
 }
 
@@ -49,6 +53,15 @@ impl Default for Limits {
     }
 }
 
+/// Which material an object has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MaterialRef {
+    /// A name's id, resolved when the file is done.
+    Named(u32),
+    /// A material written in place: its index in [`Checked::anonymous`].
+    Anonymous(u32),
+}
+
 /// A sphere as checked: evaluated, with its material still a name.
 #[derive(Clone, Debug)]
 pub struct CheckedSphere {
@@ -56,7 +69,7 @@ pub struct CheckedSphere {
     pub center: DVec3,
     /// Radius, positive.
     pub radius: f64,
-    /// Name id of its material, if it names one.
+    /// Its material, if it names one.
     pub material: Option<MaterialRef>,
 }
 
@@ -67,19 +80,10 @@ pub struct CheckedPlane {
     pub normal: DVec3,
     /// `normal · p = offset`.
     pub offset: f64,
-    /// Name id of its material, if it names one.
+    /// Its material, if it names one.
     pub material: Option<MaterialRef>,
     /// The `plane` keyword.
     pub span: Span,
-}
-
-/// A declared material.
-#[derive(Clone, Debug)]
-pub struct CheckedMaterial<'s> {
-    /// Its name as declared.
-    pub name: Ident<'s>,
-    /// Its properties with defaults filled in.
-    pub material: Material,
 }
 
 /// The checked program: everything evaluated and valid, names and spans still attached.
@@ -89,8 +93,10 @@ pub struct Checked<'s> {
     pub settings: Option<RenderSettings>,
     /// The `camera` block, if there was one, with the span of its `eye` value.
     pub camera: Option<(Camera, Span)>,
-    /// Declared materials in order.
+    /// Declared materials in order, resolved.
     pub materials: Vec<CheckedMaterial<'s>>,
+    /// The distinct materials written in place.
+    pub anonymous: Vec<crate::scene::Material>,
     /// Spheres in order. Their spans are kept apart, in [`Checked::sphere_spans`], so that a
     /// checked sphere has the size of a lowered one and lowering reuses the vector in place
     /// instead of copying every record into a new one.
@@ -105,13 +111,15 @@ pub struct Checked<'s> {
     pub names: Vec<NameInfo<'s>>,
 }
 
-/// How many objects and iterations are left.
-struct Budget {
-    limits: Limits,
-    objects: u64,
-    iterations: u64,
-    /// Set once a limit is hit: nothing more is evaluated.
-    exhausted: bool,
+/// Where an item stands: at the top level of the file, or inside a loop or an `if`.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Place {
+    /// The file's top level.
+    Top,
+    /// Inside a `for` loop.
+    Loop,
+    /// Inside an `if`.
+    If,
 }
 
 /// Walks the items of a file in order, evaluating and validating.
@@ -120,7 +128,10 @@ pub struct Checker<'s> {
     names: Names<'s>,
     report: Reporter<'s>,
     out: Checked<'s>,
+    materials: Materials<'s>,
     budget: Budget,
+    objects: u64,
+    max_objects: u64,
     first_item: Option<Span>,
     render_span: Option<Span>,
     /// A `light` was written, even if it had errors (so "no lights" stays quiet).
@@ -137,12 +148,14 @@ impl<'s> Checker<'s> {
             names: Names::default(),
             report: Reporter::new(cap),
             out: Checked::default(),
+            materials: Materials::default(),
             budget: Budget {
-                limits,
-                objects: 0,
-                iterations: 0,
+                iterations: limits.max_iterations,
+                limit: limits.max_iterations,
                 exhausted: false,
             },
+            objects: 0,
+            max_objects: limits.max_objects,
             first_item: None,
             render_span: None,
             saw_light: false,
@@ -163,16 +176,19 @@ impl<'s> Checker<'s> {
         }
         self.first_item
             .get_or_insert(Span::at(item.span.start as usize));
-        self.item(item, true);
+        self.item(item, Place::Top);
     }
 
-    /// Finishes: resolves the names that are not variables, runs the whole-scene checks (not
-    /// after syntax errors, where "no lights" may only mean the light failed to parse), and
-    /// returns the checked program with the check diagnostics.
+    /// Finishes: resolves materials and the names that are not variables, runs the whole-scene
+    /// checks (not after syntax errors, where "no lights" may only mean the light failed to
+    /// parse), and returns the checked program with the check diagnostics.
     pub fn finish(mut self, had_syntax_errors: bool) -> (Checked<'s>, Diagnostics) {
         let unused = self.scope.finish();
         self.report_unused(unused);
-        warnings::resolve_names(&mut self.names, &self.out, &mut self.report);
+        self.materials.resolve(&mut self.names, &mut self.report);
+        warnings::resolve_names(&mut self.names, &self.materials, &mut self.report);
+        self.out.materials = std::mem::take(&mut self.materials.named);
+        self.out.anonymous = std::mem::take(&mut self.materials.anonymous);
         self.out.names = std::mem::take(&mut self.names.infos);
         if !had_syntax_errors && !self.budget.exhausted {
             warnings::scene(
@@ -191,6 +207,8 @@ impl<'s> Checker<'s> {
             scope: &mut self.scope,
             names: &mut self.names,
             report: &mut self.report,
+            budget: &mut self.budget,
+            quiet: false,
         }
     }
 
@@ -215,16 +233,16 @@ impl<'s> Checker<'s> {
 
     // ----- items -----
 
-    fn item(&mut self, item: &Item<'s>, top_level: bool) {
+    fn item(&mut self, item: &Item<'s>, place: Place) {
         match &item.kind {
             ItemKind::Block(block) => match block.kind {
                 BlockKind::Render => {
-                    if self.allowed_here(block.keyword, "render", top_level) {
+                    if self.allowed_here(block.keyword, "render", place) {
                         self.render(block);
                     }
                 }
                 BlockKind::Camera => {
-                    if self.allowed_here(block.keyword, "camera", top_level) {
+                    if self.allowed_here(block.keyword, "camera", place) {
                         self.camera(block);
                     }
                 }
@@ -232,64 +250,112 @@ impl<'s> Checker<'s> {
                 BlockKind::Plane => self.plane(block),
                 BlockKind::Material | BlockKind::Light => {}
             },
-            ItemKind::Material { name, block } => {
-                let allowed = self.allowed_here(block.keyword, "material", top_level);
+            ItemKind::Material { name, base, block } => {
+                let allowed = self.allowed_here(block.keyword, "material", place);
                 // A misplaced material is still declared (once), so its uses do not also
                 // report it unknown.
                 let id = self.names.intern(name.name);
                 if allowed || self.names.material(id).is_none() {
-                    self.material(*name, block);
+                    self.material(*name, *base, block);
                 }
             }
             ItemKind::Light { kind, block } => self.light(*kind, block),
-            ItemKind::Let { name, value } => self.let_item(*name, value),
+            ItemKind::Let { name, value } => {
+                // A failed value poisons the name, so its uses report nothing more.
+                let value = self.eval().eval(value);
+                self.bind(*name, value, false);
+            }
             ItemKind::For(for_loop) => self.for_loop(for_loop, item.span),
+            ItemKind::If(conditional) => self.conditional(conditional),
             ItemKind::Error => {}
         }
     }
 
-    /// `let NAME = EXPR;`: a failed value poisons the name, so its uses report nothing more.
-    fn let_item(&mut self, name: Ident<'s>, value: &Expr<'s>) {
-        let evaluated = self.eval().eval(value);
-        // A bare name that is no variable: a material, or a mistake. Which is known when
-        // the file is done; a mistake is reported here, where it is written.
-        if let (Some(Value::Name(id)), ExprKind::Name(text)) = (evaluated, &value.kind)
-            && self.names.material(id).is_none()
-        {
-            let suggestion = self.scope.closest(text);
-            self.names.bind_by_let(id, value.span, suggestion);
-        }
-        self.bind(name, evaluated, false);
-    }
-
     /// `render`, `camera` and `material` are global: only at the top level.
-    fn allowed_here(&mut self, keyword: Span, what: &'static str, top_level: bool) -> bool {
-        if !top_level {
+    fn allowed_here(&mut self, keyword: Span, what: &'static str, place: Place) -> bool {
+        if place != Place::Top {
             self.report.report(CheckError::MisplacedItem {
                 keyword: what,
                 span: keyword,
+                in_if: place == Place::If,
             });
         }
-        top_level
+        place == Place::Top
+    }
+
+    /// Runs items in a scope of their own.
+    fn body(&mut self, items: &[Item<'s>], place: Place) {
+        for item in items {
+            self.item(item, place);
+            if self.budget.exhausted {
+                break;
+            }
+        }
+    }
+
+    /// `if`: the items of the branch the condition picks. The other branch is not checked, as
+    /// the body of a loop that runs zero times is not.
+    fn conditional(&mut self, i: &If<'s>) {
+        let Some(holds) = self.eval().condition(&i.cond) else {
+            return;
+        };
+        let items = if holds {
+            Some(&i.then)
+        } else {
+            i.otherwise.as_ref()
+        };
+        if let Some(items) = items {
+            self.scope.push();
+            self.body(items, Place::If);
+            let unused = self.scope.pop();
+            self.report_unused(unused);
+        }
     }
 
     fn for_loop(&mut self, f: &For<'s>, span: Span) {
-        let header = Span::new(span.start as usize, f.end.span.end as usize);
-        let start = self.bound(&f.start, "the start of a range");
-        let end = self.bound(&f.end, "the end of a range");
-        let (Some(start), Some(end)) = (start, end) else {
-            return;
+        let header = Span::new(span.start as usize, f.over.span().end as usize);
+        let values: Vec<Value> = match &f.over {
+            Over::Range(start, end) => {
+                let start = self.bound(start, "the start of a range");
+                let end = self.bound(end, "the end of a range");
+                let (Some(start), Some(end)) = (start, end) else {
+                    return;
+                };
+                if end <= start {
+                    self.report.report(CheckError::EmptyRange {
+                        span: f.over.span(),
+                        start,
+                        end,
+                    });
+                    return;
+                }
+                let count = (i128::from(end) - i128::from(start)).min(i128::from(u64::MAX)) as u64;
+                if !self.loop_fits(f, count, header) {
+                    return;
+                }
+                return self.iterate(f, header, (start..end).map(|i| Value::Number(i as f64)));
+            }
+            Over::List(list) => match self.eval().eval(list) {
+                Some(Value::List(items)) => items.to_vec(),
+                Some(other) => {
+                    self.report.report(CheckError::NotAList {
+                        found: other.ty(),
+                        span: list.span,
+                        need: "a `for` runs over a range `a..b` or a list",
+                    });
+                    return;
+                }
+                None => return,
+            },
         };
-        if end <= start {
-            self.report.report(CheckError::EmptyRange {
-                span: f.start.span.to(f.end.span),
-                start,
-                end,
-            });
-            return;
+        if self.loop_fits(f, values.len() as u64, header) {
+            self.iterate(f, header, values.into_iter());
         }
-        let count = (i128::from(end) - i128::from(start)).min(i128::from(u64::MAX)) as u64;
-        // Refuse loops that cannot fit before running a single iteration.
+    }
+
+    /// Whether a loop of `count` iterations fits the limits, refused before a single iteration
+    /// runs: its iterations, and its iterations × the objects directly in its body.
+    fn loop_fits(&mut self, f: &For<'s>, count: u64, header: Span) -> bool {
         let direct_objects = f
             .body
             .iter()
@@ -298,47 +364,39 @@ impl<'s> Checker<'s> {
                     || matches!(&i.kind, ItemKind::Block(b) if matches!(b.kind, BlockKind::Sphere | BlockKind::Plane))
             })
             .count() as u64;
-        let limits = self.budget.limits;
         let objects = self
-            .budget
             .objects
             .saturating_add(count.saturating_mul(direct_objects));
-        let iterations = self.budget.iterations.saturating_add(count);
-        if objects > limits.max_objects {
+        if objects > self.max_objects {
             let what = format!("bring the scene to {objects} objects");
-            self.limit_hit(header, what, limits.max_objects);
-            return;
+            self.limit_hit(header, what, self.max_objects);
+            return false;
         }
-        if iterations > limits.max_iterations {
-            let what = format!("bring the loops to {iterations} iterations");
-            self.limit_hit(header, what, limits.max_iterations);
-            return;
+        if count > self.budget.iterations {
+            let total = (self.budget.limit - self.budget.iterations).saturating_add(count);
+            let what = format!("bring the loops to {total} iterations");
+            self.limit_hit(header, what, self.budget.limit);
+            return false;
         }
-        for i in start..end {
+        true
+    }
+
+    fn iterate(&mut self, f: &For<'s>, header: Span, values: impl Iterator<Item = Value>) {
+        for value in values {
             if self.budget.exhausted {
                 return;
             }
-            self.budget.iterations += 1;
+            self.budget.iterations = self.budget.iterations.saturating_sub(1);
             self.scope.push();
-            self.bind(f.var, Some(Value::Number(i as f64)), true);
-            self.report.loops.push((f.var.name, i as f64));
-            for item in &f.body {
-                self.item(item, false);
-                if self.budget.exhausted {
-                    break;
-                }
-            }
+            self.bind(f.var, Some(value.clone()), true);
+            self.report.loops.push((f.var.name, value));
+            self.body(&f.body, Place::Loop);
             self.report.loops.pop();
             let unused = self.scope.pop();
             self.report_unused(unused);
-            if self.budget.objects > limits.max_objects {
+            if self.objects > self.max_objects {
                 let what = "generate more objects than allowed".to_string();
-                self.limit_hit(header, what, limits.max_objects);
-                return;
-            }
-            if self.budget.iterations > limits.max_iterations {
-                let what = "run more iterations than allowed".to_string();
-                self.limit_hit(header, what, limits.max_iterations);
+                self.limit_hit(header, what, self.max_objects);
                 return;
             }
         }
@@ -354,12 +412,13 @@ impl<'s> Checker<'s> {
     /// Counts one object against the limit (loops are refused before they run; this catches
     /// objects written out one by one).
     fn count_object(&mut self, at: Span) {
-        self.budget.objects += 1;
-        let limit = self.budget.limits.max_objects;
-        if self.budget.objects > limit && self.report.loops.is_empty() {
+        self.objects += 1;
+        if self.objects > self.max_objects && self.report.loops.is_empty() {
             self.budget.exhausted = true;
-            self.report
-                .report(CheckError::ObjectOverLimit { span: at, limit });
+            self.report.report(CheckError::ObjectOverLimit {
+                span: at,
+                limit: self.max_objects,
+            });
         }
     }
 
@@ -403,7 +462,7 @@ impl<'s> Checker<'s> {
         self.render_span = Some(block.keyword);
         let read = self
             .eval()
-            .block(block, &schema::RENDER, "`render`")
+            .block::<{ schema::RENDER.props.len() }>(block, &schema::RENDER, "`render`")
             .and_then(|slots| RenderBlock::read(&slots));
         // A faulty block keeps the defaults, so the rest is checked as if it were fine.
         let settings = match read {
@@ -441,7 +500,7 @@ impl<'s> Checker<'s> {
         }
         let read = self
             .eval()
-            .block(block, &schema::CAMERA, "`camera`")
+            .block::<{ schema::CAMERA.props.len() }>(block, &schema::CAMERA, "`camera`")
             .and_then(|slots| schema::CameraBlock::read(&slots));
         let Some(b) = read else {
             // Remember that there is a camera so "no camera" is not reported too.
@@ -453,10 +512,10 @@ impl<'s> Checker<'s> {
         self.out.camera = Some((camera, eye));
     }
 
-    fn material(&mut self, name: Ident<'s>, block: &Block<'s>) {
+    fn material(&mut self, name: Ident<'s>, base: Option<Ident<'s>>, block: &Block<'s>) {
         let id = self.names.intern(name.name);
         if let Some(index) = self.names.material(id) {
-            let earlier = self.out.materials[index as usize].name.span;
+            let earlier = self.materials.named[index as usize].name.span;
             self.report.report(CheckError::DuplicateMaterial {
                 name: name.name.to_string(),
                 span: name.span,
@@ -467,15 +526,33 @@ impl<'s> Checker<'s> {
         let what = format!("material `{}`", name.name);
         let read = self
             .eval()
-            .block(block, &schema::MATERIAL, &what)
+            .block::<{ schema::MATERIAL.props.len() }>(block, &schema::MATERIAL, &what)
             .and_then(|slots| schema::MaterialBlock::read(&slots));
-        let material = match read {
-            Some(b) => block::material(&b, block.keyword, &mut self.report),
-            None => Material::default(),
+        // Declared even if its properties had errors (with the defaults), so uses do not also
+        // report it unknown.
+        let Some(own) =
+            read.or_else(|| schema::MaterialBlock::read(&schema::Slots::<0>::default()))
+        else {
+            return;
         };
-        // Declared even if its properties had errors, so uses do not also report it unknown.
-        let index = self.out.materials.len() as u32;
-        self.out.materials.push(CheckedMaterial { name, material });
+        // One that starts from another is resolved when the file is done (the other may be
+        // declared later).
+        let material = match base {
+            None => block::material(&own, block.keyword, &mut self.report),
+            Some(base) => {
+                let base_id = self.names.intern(base.name);
+                self.names.use_as_material(base_id, None);
+                crate::scene::DEFAULT_MATERIAL
+            }
+        };
+        let index = self.materials.named.len() as u32;
+        self.materials.named.push(CheckedMaterial {
+            name,
+            base,
+            own,
+            keyword: block.keyword,
+            material,
+        });
         self.names.infos[id as usize].material = Some(index);
     }
 
@@ -491,7 +568,7 @@ impl<'s> Checker<'s> {
             return;
         };
         let what = format!("`light {kind_name}`");
-        let Some(slots) = self.eval().block(block, &schema, &what) else {
+        let Some(slots) = self.eval().block::<LIGHT_SLOTS>(block, &schema, &what) else {
             return;
         };
         let keyword = block.keyword;
@@ -503,10 +580,20 @@ impl<'s> Checker<'s> {
         self.out.lights.push((light, at));
     }
 
+    /// An object's material, its written-in-place materials kept once each.
+    fn material_ref(&mut self, value: Option<MaterialValue>) -> Option<MaterialRef> {
+        Some(match value? {
+            MaterialValue::Named(id) => MaterialRef::Named(id),
+            MaterialValue::Inline(material) => {
+                MaterialRef::Anonymous(self.materials.anonymous(&material))
+            }
+        })
+    }
+
     fn sphere(&mut self, block: &Block<'s>) {
         let read = self
             .eval()
-            .block(block, &schema::SPHERE, "`sphere`")
+            .block::<{ schema::SPHERE.props.len() }>(block, &schema::SPHERE, "`sphere`")
             .and_then(|slots| SphereBlock::read(&slots));
         let Some(b) = read else {
             return;
@@ -515,10 +602,11 @@ impl<'s> Checker<'s> {
         if self.out.spheres.len() == self.out.spheres.capacity() {
             self.grow_spheres(block.keyword.end as usize);
         }
+        let material = self.material_ref(b.material);
         self.out.spheres.push(CheckedSphere {
             center: b.center,
             radius: b.radius,
-            material: b.material,
+            material,
         });
         self.out.sphere_spans.push(block.keyword);
     }
@@ -547,7 +635,7 @@ impl<'s> Checker<'s> {
     fn plane(&mut self, block: &Block<'s>) {
         let read = self
             .eval()
-            .block(block, &schema::PLANE, "`plane`")
+            .block::<{ schema::PLANE.props.len() }>(block, &schema::PLANE, "`plane`")
             .and_then(|slots| PlaneBlock::read(&slots));
         let Some(b) = read else {
             return;
@@ -556,10 +644,11 @@ impl<'s> Checker<'s> {
             return;
         };
         self.count_object(block.keyword);
+        let material = self.material_ref(b.material.clone());
         self.out.planes.push(CheckedPlane {
             normal,
             offset,
-            material: b.material,
+            material,
             span: block.keyword,
         });
     }

@@ -4,7 +4,7 @@
 use std::collections::HashSet;
 
 use crate::check::error::CheckError;
-use crate::check::value::fmt_num;
+use crate::check::value::Value;
 use crate::diag::{Code, Diagnostics};
 use crate::source::Span;
 
@@ -15,7 +15,7 @@ pub struct Reporter<'s> {
     /// Problems already reported at a place, so a loop body reports each once.
     reported: HashSet<(Code, Span)>,
     /// The loop variables of the iterations being evaluated, innermost last.
-    pub loops: Vec<(&'s str, f64)>,
+    pub loops: Vec<(&'s str, Value)>,
 }
 
 impl<'s> Reporter<'s> {
@@ -42,7 +42,7 @@ impl<'s> Reporter<'s> {
         let when: Vec<String> = self
             .loops
             .iter()
-            .map(|(name, value)| format!("{name} = {}", fmt_num(*value)))
+            .map(|(name, value)| format!("{name} = {}", value.show()))
             .collect();
         Some(format!("(when {})", when.join(", ")))
     }
@@ -70,5 +70,18 @@ impl<'s> Reporter<'s> {
             label.text = format!("{}{sep}{note}", label.text);
         }
         self.diags.push(diag);
+    }
+}
+
+/// Where a problem goes: the reporter, or an evaluator (which drops what depends on values in a
+/// branch not taken).
+pub trait Sink {
+    /// Reports a problem.
+    fn problem(&mut self, problem: CheckError);
+}
+
+impl Sink for Reporter<'_> {
+    fn problem(&mut self, problem: CheckError) {
+        self.report(problem);
     }
 }

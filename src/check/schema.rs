@@ -7,11 +7,13 @@
 //! Defaults are not written here but taken from `scene.rs`, the one place that says what an
 //! unset property means.
 
+use std::rc::Rc;
+
 use glam::DVec3;
 
 use crate::check::value::{Type, Value};
 use crate::limits::{MAX_DEPTH, MAX_DIMENSION, MAX_SAMPLES};
-use crate::scene::{DEFAULT_CAMERA, DEFAULT_MATERIAL, DEFAULT_SETTINGS, Epsilon, Light};
+use crate::scene::{DEFAULT_CAMERA, DEFAULT_MATERIAL, DEFAULT_SETTINGS, Epsilon, Light, Material};
 use crate::source::Span;
 
 /// What values a property allows beyond its type.
@@ -87,7 +89,7 @@ impl Schema {
     }
 }
 
-/// The most properties any block has (sizes [`Slots`]).
+/// The most properties any block has.
 pub const MAX_PROPS: usize = 12;
 
 /// Where a property is written: its name and its value.
@@ -99,27 +101,31 @@ pub struct At {
     pub value: Span,
 }
 
-/// The checked values of one block, by schema slot.
-#[derive(Clone, Copy, Debug)]
-pub struct Slots {
-    values: [Option<(Value, At)>; MAX_PROPS],
+/// The checked values of one block, by schema slot, for a block of at most `N` properties
+/// (sized per block, so that a sphere's three are not carried in a table of twelve).
+#[derive(Clone, Debug)]
+pub struct Slots<const N: usize> {
+    values: [Option<(Value, At)>; N],
 }
 
-impl Default for Slots {
+impl<const N: usize> Default for Slots<N> {
     fn default() -> Self {
         Slots {
-            values: [None; MAX_PROPS],
+            values: [const { None }; N],
         }
     }
 }
 
-impl Slots {
+impl<const N: usize> Slots<N> {
     /// The value in a slot, and where it is written.
-    pub fn get(&self, slot: usize) -> Option<(Value, At)> {
-        self.values.get(slot).copied().flatten()
+    pub fn get(&self, slot: usize) -> Option<(&Value, At)> {
+        self.values
+            .get(slot)?
+            .as_ref()
+            .map(|(value, at)| (value, *at))
     }
 
-    /// Fills a slot.
+    /// Fills a slot (one of the `N`: the schema has at most `N` properties).
     pub fn set(&mut self, slot: usize, value: Value, at: At) {
         if let Some(s) = self.values.get_mut(slot) {
             *s = Some((value, at));
@@ -127,7 +133,7 @@ impl Slots {
     }
 
     fn read<K: Kind>(&self, slot: usize) -> Option<K::Rust> {
-        self.get(slot).and_then(|(v, _)| K::read(&v))
+        self.get(slot).and_then(|(v, _)| K::read(v))
     }
 
     fn at(&self, slot: usize) -> Option<At> {
@@ -135,9 +141,18 @@ impl Slots {
     }
 }
 
-/// A material reference as a block holds it: the id of a name, resolved when the file is done
-/// (materials may be declared after their use).
-pub type MaterialRef = u32;
+/// Slots for any light: the most properties a light has.
+pub const LIGHT_SLOTS: usize = 8;
+
+/// A material as a block holds it: a name, resolved when the file is done (materials may be
+/// declared after their use), or one written in place.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MaterialValue {
+    /// The id of a name.
+    Named(u32),
+    /// A material written in place.
+    Inline(Rc<Material>),
+}
 
 /// A property type: what a value of it is in Rust, and the conversions.
 pub trait Kind {
@@ -159,7 +174,7 @@ macro_rules! kind {
             type Rust = $rust;
             const TYPE: Type = $ty;
             fn read(value: &Value) -> Option<$rust> {
-                match *value {
+                match value {
                     $pat => Some($read),
                     _ => None,
                 }
@@ -172,17 +187,36 @@ macro_rules! kind {
 }
 
 kind!(/// A number.
-    Number: f64 = Type::Number; Value::Number(x) => x; x => Value::Number(*x));
+    Number: f64 = Type::Number; Value::Number(x) => *x; x => Value::Number(*x));
 kind!(/// A whole number (range-checked into `u32` by its [`Range::Int`]).
-    Integer: u32 = Type::Integer; Value::Number(x) => x as u32; x => Value::Number(f64::from(*x)));
+    Integer: u32 = Type::Integer; Value::Number(x) => *x as u32; x => Value::Number(f64::from(*x)));
 kind!(/// A vector.
-    Vector: DVec3 = Type::Vector; Value::Vector(v) => v; v => Value::Vector(*v));
+    Vector: DVec3 = Type::Vector; Value::Vector(v) => *v; v => Value::Vector(*v));
 kind!(/// A colour.
-    Color: DVec3 = Type::Color; Value::Color(c) => c; c => Value::Color(*c));
+    Color: DVec3 = Type::Color; Value::Color(c) => *c; c => Value::Color(*c));
 kind!(/// A boolean.
-    Bool: bool = Type::Bool; Value::Bool(b) => b; b => Value::Bool(*b));
-kind!(/// A material name.
-    MaterialName: MaterialRef = Type::Material; Value::Name(id) => id; id => Value::Name(*id));
+    Bool: bool = Type::Bool; Value::Bool(b) => *b; b => Value::Bool(*b));
+
+/// A material: a name or one written in place.
+pub struct MaterialKind;
+
+impl Kind for MaterialKind {
+    type Rust = MaterialValue;
+    const TYPE: Type = Type::Material;
+    fn read(value: &Value) -> Option<MaterialValue> {
+        match value {
+            Value::Name(id) => Some(MaterialValue::Named(*id)),
+            Value::Material(m) => Some(MaterialValue::Inline(m.clone())),
+            _ => None,
+        }
+    }
+    fn value(x: &MaterialValue) -> Value {
+        match x {
+            MaterialValue::Named(id) => Value::Name(*id),
+            MaterialValue::Inline(m) => Value::Material(m.clone()),
+        }
+    }
+}
 
 /// A number or `auto`: an epsilon.
 pub struct NumberOrAuto;
@@ -285,7 +319,7 @@ macro_rules! block {
         impl $name {
             /// The block from its checked slots; `None` if a required property is missing.
             #[allow(unused_assignments)]
-            pub fn read(slots: &Slots) -> Option<Self> {
+            pub fn read<const N: usize>(slots: &Slots<N>) -> Option<Self> {
                 let mut slot = 0;
                 let mut at = $at::default();
                 $(
@@ -425,7 +459,7 @@ block! {
         /// Radius.
         radius: Number [required] Range::Positive;
         /// A declared material; without it, the default material.
-        material: MaterialName [optional] Range::Any;
+        material: MaterialKind [optional] Range::Any;
     }
 }
 
@@ -439,7 +473,7 @@ block! {
         /// A point on the plane; not with `offset`.
         point: Vector [optional] Range::Any;
         /// A declared material; without it, the default material.
-        material: MaterialName [optional] Range::Any;
+        material: MaterialKind [optional] Range::Any;
     }
 }
 
@@ -471,15 +505,18 @@ mod tests {
         for schema in ALL {
             assert!(schema.props.len() <= MAX_PROPS, "{}", schema.keyword);
         }
+        for (kind, schema) in LIGHT_KINDS {
+            assert!(schema.props.len() <= LIGHT_SLOTS, "light {kind}");
+        }
     }
 
     #[test]
     fn reads_fill_in_defaults_from_the_scene() {
-        let material = MaterialBlock::read(&Slots::default()).expect("nothing is required");
+        let material = MaterialBlock::read(&Slots::<8>::default()).expect("nothing is required");
         assert_eq!(material.ior, DEFAULT_MATERIAL.ior);
         assert_eq!(material.ambient, DEFAULT_MATERIAL.ambient);
-        assert!(SphereBlock::read(&Slots::default()).is_none());
-        let mut slots = Slots::default();
+        assert!(SphereBlock::read(&Slots::<3>::default()).is_none());
+        let mut slots = Slots::<3>::default();
         let at = At::default();
         slots.set(0, Value::Vector(DVec3::ONE), at);
         slots.set(1, Value::Number(2.0), at);

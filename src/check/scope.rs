@@ -21,7 +21,7 @@ struct Var<'s> {
 }
 
 /// What a name refers to, among the variables.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Lookup {
     /// A variable with this value.
     Value(Value),
@@ -63,7 +63,7 @@ impl<'s> Scope<'s> {
         match self.vars.iter_mut().rev().find(|v| v.name == name) {
             Some(var) => {
                 var.used = true;
-                var.value.map_or(Lookup::Poisoned, Lookup::Value)
+                var.value.clone().map_or(Lookup::Poisoned, Lookup::Value)
             }
             None => Lookup::Unbound,
         }
@@ -92,9 +92,9 @@ impl<'s> Scope<'s> {
         }
         self.vars.push(Var {
             name: name.name,
+            used: value.is_none(),
             value,
             span: name.span,
-            used: value.is_none(),
             is_loop,
         });
         Ok(())
@@ -141,24 +141,25 @@ pub struct NameInfo<'s> {
     pub text: &'s str,
     /// Index of the material declared with this name, once declared.
     pub material: Option<u32>,
-    /// The first place it is used as a material.
-    pub first_use: Option<Span>,
-    /// The first `let` whose whole value it is (`let r = raduis;`), with the variable closest
-    /// to it there: if no material has this name, the mistake is reported there.
-    pub bound_by_let: Option<(Span, Option<&'s str>)>,
+    /// Whether an object (or another material, as its base) uses it as its material.
+    pub used: bool,
+    /// The first place it is written as a value, with the variable closest to it there: if no
+    /// material has this name, the mistake is reported there, once.
+    pub first_mention: Option<(Span, Option<&'s str>)>,
+    /// Whether that first mention is the whole value of a `material:` property, so that an
+    /// unknown name there is an unknown material rather than an unknown variable.
+    pub mentioned_as_material: bool,
 }
 
 /// A name used where a value is needed, before the file said whether it is a material.
 #[derive(Clone, Debug)]
-pub struct NotAValue<'s> {
+pub struct NotAValue {
     /// The name's id.
     pub id: u32,
     /// Where it is used.
     pub span: Span,
     /// The loop iteration, if in a loop.
     pub note: Option<String>,
-    /// The variable closest to it where it is used.
-    pub suggestion: Option<&'s str>,
 }
 
 /// The names that are not variables, interned, with what is known of each.
@@ -170,7 +171,7 @@ pub struct Names<'s> {
     /// By id.
     pub infos: Vec<NameInfo<'s>>,
     /// Uses where a value was needed, to be reported when the file is done.
-    pub not_values: Vec<NotAValue<'s>>,
+    pub not_values: Vec<NotAValue>,
     /// The places in `not_values`, so a loop records each once.
     not_value_spans: HashSet<Span>,
     /// Materials offered as a did-you-mean: not reported as unused too.
@@ -187,11 +188,17 @@ impl<'s> Names<'s> {
         self.infos.push(NameInfo {
             text: name,
             material: None,
-            first_use: None,
-            bound_by_let: None,
+            used: false,
+            first_mention: None,
+            mentioned_as_material: false,
         });
         self.ids.insert(name, id);
         id
+    }
+
+    /// The id of a name, if it has one.
+    pub fn id(&self, name: &str) -> Option<u32> {
+        self.ids.get(name).copied()
     }
 
     /// The name of an id.
@@ -204,25 +211,32 @@ impl<'s> Names<'s> {
         self.infos[id as usize].material
     }
 
-    /// Notes a use of the name as a material.
-    pub fn use_as_material(&mut self, id: u32, span: Span) {
-        self.infos[id as usize].first_use.get_or_insert(span);
+    /// Whether the name has been written as a value before.
+    pub fn is_mentioned(&self, id: u32) -> bool {
+        self.infos[id as usize].first_mention.is_some()
     }
 
-    /// Notes a `let` whose value is the bare name.
-    pub fn bind_by_let(&mut self, id: u32, span: Span, suggestion: Option<&'s str>) {
+    /// Notes the first place the name is written as a value.
+    pub fn mention(&mut self, id: u32, span: Span, suggestion: Option<&'s str>) {
         self.infos[id as usize]
-            .bound_by_let
+            .first_mention
             .get_or_insert((span, suggestion));
     }
 
-    /// Whether a use where a value was needed was noted at `span` already.
-    pub fn is_noted_not_a_value(&self, span: Span) -> bool {
-        self.not_value_spans.contains(&span)
+    /// Notes a use of the name as a material; `span` is where it is written, if it is the
+    /// whole value of a `material:` property.
+    pub fn use_as_material(&mut self, id: u32, span: Option<Span>) {
+        let info = &mut self.infos[id as usize];
+        info.used = true;
+        if let (Some(span), Some((first, _))) = (span, info.first_mention)
+            && span == first
+        {
+            info.mentioned_as_material = true;
+        }
     }
 
     /// Notes a use of the name where a value was needed, once per place.
-    pub fn not_a_value(&mut self, use_: NotAValue<'s>) {
+    pub fn not_a_value(&mut self, use_: NotAValue) {
         if self.not_value_spans.insert(use_.span) {
             self.not_values.push(use_);
         }

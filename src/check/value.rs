@@ -1,9 +1,13 @@
 //! Values and types of the scene language.
 
+use std::rc::Rc;
+
 use glam::DVec3;
 
-/// An evaluated value.
-#[derive(Clone, Copy, Debug, PartialEq)]
+use crate::scene::Material;
+
+/// An evaluated value. Cheap to clone: lists and materials written in place are shared.
+#[derive(Clone, Debug, PartialEq)]
 pub enum Value {
     /// A finite number.
     Number(f64),
@@ -18,6 +22,10 @@ pub enum Value {
     /// A name that is not a variable: a material reference, resolved when the file is done
     /// (materials may be declared after their use). The number is the name's id.
     Name(u32),
+    /// A material written in place (`{ diffuse: rgb(1, 0, 0) }`), defaults filled in.
+    Material(Rc<Material>),
+    /// `[a, b, c]`: values of one type, at least one.
+    List(Rc<[Value]>),
 }
 
 /// A type, for messages and property schemas.
@@ -33,12 +41,14 @@ pub enum Type {
     Color,
     /// `true`/`false`
     Bool,
-    /// A material name.
+    /// A material: a name, or one written in place.
     Material,
     /// A number or `auto`.
     NumberOrAuto,
     /// `auto` itself.
     Auto,
+    /// A list.
+    List,
 }
 
 impl Type {
@@ -53,6 +63,20 @@ impl Type {
             Type::Material => "a material",
             Type::NumberOrAuto => "a number or `auto`",
             Type::Auto => "`auto`",
+            Type::List => "a list",
+        }
+    }
+
+    /// "numbers", "vectors", ...: the plural, for "a list of numbers".
+    pub fn plural(self) -> &'static str {
+        match self {
+            Type::Number | Type::Integer => "numbers",
+            Type::Vector => "vectors",
+            Type::Color => "colors",
+            Type::Bool => "booleans",
+            Type::Material => "materials",
+            Type::NumberOrAuto | Type::Auto => "`auto`s",
+            Type::List => "lists",
         }
     }
 }
@@ -66,7 +90,8 @@ impl Value {
             Value::Color(_) => Type::Color,
             Value::Bool(_) => Type::Bool,
             Value::Auto => Type::Auto,
-            Value::Name(_) => Type::Material,
+            Value::Name(_) | Value::Material(_) => Type::Material,
+            Value::List(_) => Type::List,
         }
     }
 
@@ -79,7 +104,7 @@ impl Value {
         }
     }
 
-    /// The value as scene text: `1.5`, `(1, 2, 3)`, `rgb(1, 0, 0)`, `true`, `auto`.
+    /// The value as scene text: `1.5`, `(1, 2, 3)`, `rgb(1, 0, 0)`, `true`, `auto`, `[1, 2]`.
     pub fn show(&self) -> String {
         match self {
             Value::Number(x) => fmt_num(*x),
@@ -88,7 +113,12 @@ impl Value {
             Value::Color(c) => format!("rgb{}", fmt_vec(*c)),
             Value::Bool(b) => b.to_string(),
             Value::Auto => "auto".to_string(),
-            Value::Name(_) => "a material".to_string(),
+            Value::Name(_) | Value::Material(_) => "a material".to_string(),
+            Value::List(items) => {
+                let shown: Vec<String> = items.iter().take(8).map(Value::show).collect();
+                let more = if items.len() > 8 { ", …" } else { "" };
+                format!("[{}{more}]", shown.join(", "))
+            }
         }
     }
 }
@@ -121,5 +151,11 @@ mod tests {
         assert_eq!(fmt_num(1e20), "1e20");
         assert_eq!(fmt_num(2.5e-7), "2.5e-7");
         assert_eq!(fmt_num(-0.0), "0");
+    }
+
+    #[test]
+    fn lists_show_their_first_elements() {
+        let list: Rc<[Value]> = (0..10).map(|i| Value::Number(f64::from(i))).collect();
+        assert_eq!(Value::List(list).show(), "[0, 1, 2, 3, 4, 5, 6, 7, …]");
     }
 }

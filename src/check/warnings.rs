@@ -6,69 +6,64 @@ use std::collections::HashSet;
 
 use glam::DVec3;
 
-use crate::check::Checked;
 use crate::check::error::CheckError;
+use crate::check::materials::Materials;
 use crate::check::report::Reporter;
 use crate::check::scope::Names;
+use crate::check::{Checked, MaterialRef};
 use crate::diag::closest;
 use crate::scene::LightKind;
 use crate::source::Span;
 
-/// Reports the names that are not variables and turned out not to be materials either, and
-/// the materials used where a value was needed. In source order, after the other errors.
-pub fn resolve_names<'s>(names: &mut Names<'s>, checked: &Checked<'s>, report: &mut Reporter<'s>) {
-    let declared: Vec<&'s str> = checked.materials.iter().map(|m| m.name.name).collect();
-    let mut found: Vec<(CheckError, Option<String>)> = Vec::new();
+/// Reports the names that are not variables and turned out not to be materials either — once
+/// each, where first written — and the materials used where a value was needed. In source
+/// order, after the other errors.
+pub fn resolve_names<'s>(
+    names: &mut Names<'s>,
+    materials: &Materials<'s>,
+    report: &mut Reporter<'s>,
+) {
+    let declared: Vec<&'s str> = materials.named.iter().map(|m| m.name.name).collect();
+    // Where a name is used in arithmetic it could only have been a variable.
+    let as_values: HashSet<Span> = names.not_values.iter().map(|u| u.span).collect();
+    let mut found: Vec<(Span, CheckError, Option<String>)> = Vec::new();
     for info in names.infos.iter().filter(|n| n.material.is_none()) {
-        if let Some((span, variable)) = info.bound_by_let {
-            // `let r = raduis;`: the mistake is where it is written, once.
-            let suggestion = variable.or_else(|| closest(info.text, declared.iter().copied()));
-            found.push((
-                CheckError::UnknownVariable {
-                    name: info.text.to_string(),
-                    span,
-                    suggestion: suggestion.map(String::from),
-                    in_let: true,
-                },
-                None,
-            ));
-        } else if let Some(span) = info.first_use {
-            let best = closest(info.text, declared.iter().copied());
-            if let Some(best) = best {
+        let Some((span, variable)) = info.first_mention else {
+            continue;
+        };
+        let material = closest(info.text, declared.iter().copied());
+        let problem = if info.mentioned_as_material {
+            if let Some(best) = material {
                 names.suggested.insert(best);
             }
-            found.push((
-                CheckError::UnknownMaterial {
-                    name: info.text.to_string(),
-                    span,
-                    suggestion: best.map(String::from),
-                },
-                None,
-            ));
-        }
-    }
-    for use_ in &names.not_values {
-        let info = &names.infos[use_.id as usize];
-        let problem = if info.material.is_some() {
-            CheckError::MaterialNotValue {
+            CheckError::UnknownMaterial {
                 name: info.text.to_string(),
-                span: use_.span,
+                span,
+                suggestion: material.map(String::from),
             }
-        } else if info.bound_by_let.is_some() {
-            // Reported at the `let` that bound it.
-            continue;
         } else {
             CheckError::UnknownVariable {
                 name: info.text.to_string(),
-                span: use_.span,
-                suggestion: use_.suggestion.map(String::from),
-                in_let: false,
+                span,
+                suggestion: variable.or(material).map(String::from),
+                could_be_material: !as_values.contains(&span),
             }
         };
-        found.push((problem, use_.note.clone()));
+        found.push((span, problem, None));
     }
-    found.sort_by_key(|(problem, _)| problem.diag().primary_span().map(|s| s.start));
-    for (problem, note) in found {
+    for use_ in &names.not_values {
+        let info = &names.infos[use_.id as usize];
+        // An unknown name was reported where first written.
+        if info.material.is_some() {
+            let problem = CheckError::MaterialNotValue {
+                name: format!("`{}`", info.text),
+                span: use_.span,
+            };
+            found.push((use_.span, problem, use_.note.clone()));
+        }
+    }
+    found.sort_by_key(|(span, _, _)| span.start);
+    for (_, problem, note) in found {
         report.report_with(problem, note);
     }
 }
@@ -81,9 +76,10 @@ pub fn scene(
     saw_light: bool,
     report: &mut Reporter<'_>,
 ) {
-    // A material named by any object is used, even by one dropped for another mistake.
+    // A material named by any object (or as another's base) is used, even by an object
+    // dropped for another mistake.
     let mut used = vec![false; checked.materials.len()];
-    for name in checked.names.iter().filter(|n| n.first_use.is_some()) {
+    for name in checked.names.iter().filter(|n| n.used) {
         if let Some(index) = name.material {
             used[index as usize] = true;
         }
@@ -153,14 +149,16 @@ fn opaque_spheres_containing(checked: &Checked<'_>, points: &[DVec3]) -> Vec<Opt
         if left == 0 {
             break;
         }
-        let opaque = match s
-            .material
-            .and_then(|id| checked.names[id as usize].material)
-        {
-            Some(index) => checked.materials[index as usize].material.transparency == 0.0,
-            None => true,
+        let transparency = match s.material {
+            Some(MaterialRef::Named(id)) => {
+                checked.names[id as usize].material.map_or(0.0, |index| {
+                    checked.materials[index as usize].material.transparency
+                })
+            }
+            Some(MaterialRef::Anonymous(index)) => checked.anonymous[index as usize].transparency,
+            None => 0.0,
         };
-        if !opaque {
+        if transparency != 0.0 {
             continue;
         }
         for (p, f) in points.iter().zip(&mut found) {

@@ -48,6 +48,8 @@ codes! {
     NestedTooDeeply = "rayq::parse::nested_too_deeply",
     /// A keyword where a name is bound (`let sphere = 1;`).
     ReservedWord = "rayq::parse::reserved_word",
+    /// An `if` expression without `else`.
+    MissingElse = "rayq::parse::missing_else",
     // Checking.
     /// A property the block does not have.
     UnknownProperty = "rayq::check::unknown_property",
@@ -87,6 +89,14 @@ codes! {
     OutOfRange = "rayq::check::out_of_range",
     /// A value that must be a whole number.
     NotInteger = "rayq::check::not_integer",
+    /// `[]`: a list needs an element to have a type.
+    EmptyList = "rayq::check::empty_list",
+    /// A list with elements of different types.
+    MixedList = "rayq::check::mixed_list",
+    /// An index past either end of a list.
+    IndexOutOfRange = "rayq::check::index_out_of_range",
+    /// Materials that derive from each other in a circle.
+    CyclicMaterial = "rayq::check::cyclic_material",
     /// A camera that cannot form an image.
     DegenerateCamera = "rayq::check::degenerate_camera",
     /// Loops that would generate more objects or iterations than the limit.

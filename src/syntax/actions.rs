@@ -57,28 +57,42 @@ impl<'s> Ctx<'s> {
         }
     }
 
-    /// `material NAME { ... }` and `light KIND { ... }`: a keyword, a name, a block. A reserved
-    /// word as the name was reported; the item is dropped.
-    pub fn named_item(
+    /// `material NAME { ... }` or `material NAME: BASE { ... }`. A reserved word as the name
+    /// was reported; the item is dropped.
+    pub fn material_item(
         &mut self,
-        kind: BlockKind,
         keyword: Span,
         name: Option<Ident<'s>>,
+        base: Option<Ident<'s>>,
         props: Props<'s>,
         span: Span,
     ) -> Item<'s> {
-        let Some(name) = name else {
-            return Item {
-                kind: ItemKind::Error,
-                span,
-            };
-        };
-        let block = block(kind, keyword, props);
-        let kind = match kind {
-            BlockKind::Light => ItemKind::Light { kind: name, block },
-            _ => ItemKind::Material { name, block },
+        let kind = match name {
+            Some(name) => ItemKind::Material {
+                name,
+                base,
+                block: block(BlockKind::Material, keyword, props),
+            },
+            None => ItemKind::Error,
         };
         Item { kind, span }
+    }
+
+    /// `light KIND { ... }`
+    pub fn light_item(
+        &mut self,
+        keyword: Span,
+        kind: Ident<'s>,
+        props: Props<'s>,
+        span: Span,
+    ) -> Item<'s> {
+        Item {
+            kind: ItemKind::Light {
+                kind,
+                block: block(BlockKind::Light, keyword, props),
+            },
+            span,
+        }
     }
 
     /// `let NAME = EXPR;`
@@ -90,12 +104,11 @@ impl<'s> Ctx<'s> {
         Item { kind, span }
     }
 
-    /// `for VAR in START..END { BODY }`, with the nesting limit.
+    /// `for VAR in ... { BODY }`, with the nesting limit.
     pub fn for_item(
         &mut self,
         var: Option<Ident<'s>>,
-        start: Expr<'s>,
-        end: Expr<'s>,
+        over: Over<'s>,
         body: Vec<Item<'s>>,
         span: Span,
     ) -> Item<'s> {
@@ -105,42 +118,62 @@ impl<'s> Ctx<'s> {
                 span,
             };
         };
-        let inner = body
-            .iter()
-            .map(|item| match &item.kind {
-                ItemKind::For(f) => f.depth,
-                _ => 0,
-            })
-            .max()
-            .unwrap_or(0);
-        if inner >= MAX_LOOP_DEPTH {
-            if inner == MAX_LOOP_DEPTH {
-                self.errors.push(SyntaxError::LoopsTooDeep {
-                    span: Span::new(span.start as usize, var.span.end as usize),
-                });
-            }
-            // Keep the depth so enclosing loops are dropped silently too.
-            return Item {
-                kind: ItemKind::For(Box::new(For {
-                    var,
-                    start: Expr::leaf(ExprKind::Error, start.span),
-                    end: Expr::leaf(ExprKind::Error, end.span),
-                    body: Vec::new(),
-                    depth: MAX_LOOP_DEPTH + 1,
-                })),
-                span,
-            };
-        }
+        let header = Span::new(span.start as usize, var.span.end as usize);
+        let depth = self.nested(body.iter(), header);
+        let (over, body) = if depth > MAX_LOOP_DEPTH {
+            // Dropped: keep only the depth, so that enclosing items are dropped quietly too.
+            let span = over.span();
+            (Over::List(Expr::leaf(ExprKind::Error, span)), Vec::new())
+        } else {
+            (over, body)
+        };
         Item {
             kind: ItemKind::For(Box::new(For {
                 var,
-                start,
-                end,
+                over,
                 body,
-                depth: inner + 1,
+                depth,
             })),
             span,
         }
+    }
+
+    /// `if COND { ITEMS } else { ITEMS }`, with the nesting limit.
+    pub fn if_item(
+        &mut self,
+        (cond, then, otherwise): (Expr<'s>, Vec<Item<'s>>, Option<Vec<Item<'s>>>),
+        span: Span,
+    ) -> Item<'s> {
+        let header = Span::new(span.start as usize, cond.span.end as usize);
+        let depth = self.nested(then.iter().chain(otherwise.iter().flatten()), header);
+        let (cond, then, otherwise) = if depth > MAX_LOOP_DEPTH {
+            // Dropped, as a loop past the limit is.
+            (Expr::leaf(ExprKind::Error, cond.span), Vec::new(), None)
+        } else {
+            (cond, then, otherwise)
+        };
+        Item {
+            kind: ItemKind::If(Box::new(If {
+                cond,
+                then,
+                otherwise,
+                depth,
+            })),
+            span,
+        }
+    }
+
+    /// The nesting depth of a loop or conditional around `inner`; past the limit it is reported
+    /// once, at the innermost item dropped, and the items around it are dropped quietly.
+    fn nested<'a>(&mut self, inner: impl Iterator<Item = &'a Item<'s>>, header: Span) -> u16
+    where
+        's: 'a,
+    {
+        let deepest = inner.map(|item| item.kind.depth()).max().unwrap_or(0);
+        if deepest == MAX_LOOP_DEPTH {
+            self.errors.push(SyntaxError::LoopsTooDeep { span: header });
+        }
+        (deepest + 1).min(MAX_LOOP_DEPTH + 1)
     }
 
     /// A keyword where a name is bound: reported, and no name.
@@ -167,17 +200,53 @@ impl<'s> Ctx<'s> {
         self.node(ExprKind::Neg(Box::new(e)), span, depth)
     }
 
-    /// `a op b`
+    /// `!e`
+    pub fn not(&mut self, e: Expr<'s>, span: Span) -> Expr<'s> {
+        let depth = e.depth;
+        self.node(ExprKind::Not(Box::new(e)), span, depth)
+    }
+
+    /// `a op b`, the operator at `op_span`.
     pub fn binary(
         &mut self,
-        op: BinOp,
-        op_span: Span,
+        (op, op_span): (BinOp, Span),
         a: Expr<'s>,
         b: Expr<'s>,
         span: Span,
     ) -> Expr<'s> {
         let depth = a.depth.max(b.depth);
         self.node(ExprKind::Binary(op, op_span, Box::new([a, b])), span, depth)
+    }
+
+    /// `xs[i]`, the brackets at `brackets`.
+    pub fn index(&mut self, list: Expr<'s>, i: Expr<'s>, brackets: Span, span: Span) -> Expr<'s> {
+        let depth = list.depth.max(i.depth);
+        self.node(ExprKind::Index(Box::new([list, i]), brackets), span, depth)
+    }
+
+    /// `[a, b, c]`
+    pub fn list(&mut self, items: Vec<Expr<'s>>, span: Span) -> Expr<'s> {
+        let depth = items.iter().map(|a| a.depth).max().unwrap_or(0);
+        self.node(ExprKind::List(items), span, depth)
+    }
+
+    /// `{ name: value, ... }` written where a value goes: a material; `brace` is its `{`.
+    pub fn material_value(&mut self, props: Props<'s>, brace: Span, span: Span) -> Expr<'s> {
+        let depth = props.list.iter().map(|p| p.value.depth).max().unwrap_or(0);
+        let block = block(BlockKind::Material, brace, props);
+        self.node(ExprKind::Material(Box::new(block)), span, depth)
+    }
+
+    /// `if c { a } else { b }`
+    pub fn if_expr(&mut self, c: Expr<'s>, a: Expr<'s>, b: Expr<'s>, span: Span) -> Expr<'s> {
+        let depth = c.depth.max(a.depth).max(b.depth);
+        self.node(ExprKind::If(Box::new([c, a, b])), span, depth)
+    }
+
+    /// `if c { a }` where a value is needed: reported, after the `}`, where the `else` belongs.
+    pub fn missing_else(&mut self, at: Span, span: Span) -> Expr<'s> {
+        self.errors.push(SyntaxError::MissingElse { at, span });
+        Expr::leaf(ExprKind::Error, span)
     }
 
     /// `f(args)`

@@ -27,10 +27,12 @@ pub struct Item<'s> {
 pub enum ItemKind<'s> {
     /// `render { ... }`, `camera { ... }`, `sphere { ... }`, `plane { ... }`.
     Block(Block<'s>),
-    /// `material NAME { ... }`
+    /// `material NAME { ... }`, or `material NAME: BASE { ... }`, which starts from `BASE`.
     Material {
         /// The material's name.
         name: Ident<'s>,
+        /// The material it starts from, if any.
+        base: Option<Ident<'s>>,
         /// Its properties.
         block: Block<'s>,
     },
@@ -48,10 +50,31 @@ pub enum ItemKind<'s> {
         /// Its value.
         value: Expr<'s>,
     },
-    /// `for NAME in START..END { ITEMS }`
+    /// `for NAME in START..END { ITEMS }` or `for NAME in LIST { ITEMS }`
     For(Box<For<'s>>),
+    /// `if COND { ITEMS } else { ITEMS }`, the `else` optional.
+    If(Box<If<'s>>),
     /// Something that did not parse; already reported.
     Error,
+}
+
+/// What a `for` loop runs over.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Over<'s> {
+    /// `START..END`: whole numbers, the end excluded.
+    Range(Expr<'s>, Expr<'s>),
+    /// A list's elements, in order.
+    List(Expr<'s>),
+}
+
+impl<'s> Over<'s> {
+    /// Where the range or the list is written.
+    pub fn span(&self) -> Span {
+        match self {
+            Over::Range(start, end) => start.span.to(end.span),
+            Over::List(list) => list.span,
+        }
+    }
 }
 
 /// A `for` loop.
@@ -59,14 +82,36 @@ pub enum ItemKind<'s> {
 pub struct For<'s> {
     /// The loop variable.
     pub var: Ident<'s>,
-    /// Inclusive start.
-    pub start: Expr<'s>,
-    /// Exclusive end.
-    pub end: Expr<'s>,
+    /// What it runs over.
+    pub over: Over<'s>,
     /// The repeated items.
     pub body: Vec<Item<'s>>,
-    /// Loop nesting depth of this loop (1 for an outermost loop).
+    /// Nesting depth of loops and conditionals, this one included (1 when outermost).
     pub depth: u16,
+}
+
+/// An `if` item.
+#[derive(Clone, Debug, PartialEq)]
+pub struct If<'s> {
+    /// The condition.
+    pub cond: Expr<'s>,
+    /// The items when it holds.
+    pub then: Vec<Item<'s>>,
+    /// The items when it does not (an `else if` is an `if` item alone in here).
+    pub otherwise: Option<Vec<Item<'s>>>,
+    /// Nesting depth of loops and conditionals, this one included (1 when outermost).
+    pub depth: u16,
+}
+
+impl<'s> ItemKind<'s> {
+    /// The nesting depth of loops and conditionals of a `for` or `if` item (0 for others).
+    pub fn depth(&self) -> u16 {
+        match self {
+            ItemKind::For(f) => f.depth,
+            ItemKind::If(i) => i.depth,
+            _ => 0,
+        }
+    }
 }
 
 /// Which keyword opened a block.
@@ -151,13 +196,23 @@ pub enum ExprKind<'s> {
     Name(&'s str),
     /// `(x, y, z)`, or a list of another length (a type error, reported by `check`).
     Tuple(Vec<Expr<'s>>),
+    /// `[a, b, c]`
+    List(Vec<Expr<'s>>),
     /// `-x`
     Neg(Box<Expr<'s>>),
+    /// `!x`
+    Not(Box<Expr<'s>>),
     /// `a + b` and friends, with the operator's span.
     Binary(BinOp, Span, Box<[Expr<'s>; 2]>),
     /// `f(a, b)`. Boxed so that an expression is 48 bytes, not 72: the parser moves nodes by
     /// value on its stack, and calls are rare in scene files.
     Call(Box<(Ident<'s>, Vec<Expr<'s>>)>),
+    /// `xs[i]`, with the span of the brackets.
+    Index(Box<[Expr<'s>; 2]>, Span),
+    /// `if COND { A } else { B }`: the condition and the two branches.
+    If(Box<[Expr<'s>; 3]>),
+    /// `{ diffuse: rgb(1, 0, 0), ... }`: a material written in place.
+    Material(Box<Block<'s>>),
     /// Did not parse; already reported.
     Error,
 }
@@ -173,6 +228,24 @@ pub enum BinOp {
     Mul,
     /// `/`
     Div,
+    /// `%`
+    Rem,
+    /// `==`
+    Eq,
+    /// `!=`
+    Ne,
+    /// `<`
+    Lt,
+    /// `<=`
+    Le,
+    /// `>`
+    Gt,
+    /// `>=`
+    Ge,
+    /// `&&`
+    And,
+    /// `||`
+    Or,
 }
 
 impl BinOp {
@@ -183,6 +256,15 @@ impl BinOp {
             BinOp::Sub => "-",
             BinOp::Mul => "*",
             BinOp::Div => "/",
+            BinOp::Rem => "%",
+            BinOp::Eq => "==",
+            BinOp::Ne => "!=",
+            BinOp::Lt => "<",
+            BinOp::Le => "<=",
+            BinOp::Gt => ">",
+            BinOp::Ge => ">=",
+            BinOp::And => "&&",
+            BinOp::Or => "||",
         }
     }
 }

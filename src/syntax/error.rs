@@ -213,6 +213,18 @@ pub enum SyntaxError {
         /// The outermost expression dropped.
         span: Span,
     },
+    /// `center: <1, 2, 3>`: a vector in another language's brackets.
+    AngleVector {
+        /// The `<`.
+        span: Span,
+    },
+    /// `radius: if big { 2 }`: an `if` that gives a value needs an `else`.
+    MissingElse {
+        /// The end of the `}` after which the `else` belongs.
+        at: Span,
+        /// The whole `if`.
+        span: Span,
+    },
     /// `let sphere = 1;`, `material for { }`
     ReservedWord {
         /// The keyword.
@@ -250,6 +262,8 @@ impl SyntaxError {
             | SyntaxError::TooManyOpen { span }
             | SyntaxError::LoopsTooDeep { span }
             | SyntaxError::ExpressionTooDeep { span }
+            | SyntaxError::MissingElse { at: span, .. }
+            | SyntaxError::AngleVector { span }
             | SyntaxError::ReservedWord { span, .. }
             | SyntaxError::Unexpected { span, .. } => *span,
         }
@@ -404,6 +418,19 @@ impl SyntaxError {
                 format!("more than {MAX_EXPR_DEPTH} operators or calls in a chain"),
             )
             .with_help("split it into parts with `let`"),
+            SyntaxError::AngleVector { span } => Diag::error(
+                Code::UnexpectedToken,
+                "expected a value, found `<`",
+            )
+            .with_label(*span, "vectors are not written in angle brackets")
+            .with_help("write vectors as `(x, y, z)`"),
+            SyntaxError::MissingElse { at, span } => Diag::error(
+                Code::MissingElse,
+                "an `if` that gives a value needs an `else`",
+            )
+            .with_label(*at, "expected `else { ... }` here")
+            .with_label(*span, "this `if` gives a value")
+            .with_help("add `else { VALUE }`: both branches give a value of one type"),
             SyntaxError::ReservedWord { span, word } => {
                 Diag::error(Code::ReservedWord, format!("`{word}` is a reserved word"))
                     .with_label(*span, "a keyword cannot be used as a name")
@@ -574,9 +601,6 @@ fn stray(span: Span, text: &str) -> Diag {
     match text {
         "." => diag.with_help("write numbers with a digit after the point, like `1.0`"),
         "'" => diag.with_help("the scene language has no strings; names are written bare"),
-        "<" | ">" | "[" | "]" => {
-            diag.with_help("write vectors as `(x, y, z)`; read here as a parenthesis")
-        }
         "#" => diag.with_help("write a colour as `#rrggbb`"),
         _ => diag,
     }

@@ -80,7 +80,11 @@ pub fn item(text: &str, at: usize) -> Option<(Item<'_>, usize)> {
         had_errors: false,
     };
     let kind = match (kind, name) {
-        (BlockKind::Material, Some(name)) => ItemKind::Material { name, block },
+        (BlockKind::Material, Some(name)) => ItemKind::Material {
+            name,
+            base: None,
+            block,
+        },
         (BlockKind::Light, Some(kind)) => ItemKind::Light { kind, block },
         _ => ItemKind::Block(block),
     };

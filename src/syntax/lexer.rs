@@ -64,6 +64,12 @@ pub enum Token<'s> {
     /// `auto`
     #[token("auto")]
     Auto,
+    /// `if`
+    #[token("if")]
+    If,
+    /// `else`
+    #[token("else")]
+    Else,
     /// A name: variable, material, property, light kind or function.
     #[regex(r"[A-Za-z_][A-Za-z0-9_]*")]
     Ident(&'s str),
@@ -114,6 +120,42 @@ pub enum Token<'s> {
     /// `/`
     #[token("/")]
     Slash,
+    /// `%`
+    #[token("%")]
+    Percent,
+    /// `==`
+    #[token("==")]
+    EqEq,
+    /// `!=`
+    #[token("!=")]
+    NotEq,
+    /// `<`
+    #[token("<")]
+    Less,
+    /// `<=`
+    #[token("<=")]
+    LessEq,
+    /// `>`
+    #[token(">")]
+    Greater,
+    /// `>=`
+    #[token(">=")]
+    GreaterEq,
+    /// `&&`
+    #[token("&&")]
+    AndAnd,
+    /// `||`
+    #[token("||")]
+    OrOr,
+    /// `!`
+    #[token("!")]
+    Bang,
+    /// `[`
+    #[token("[")]
+    LBracket,
+    /// `]`
+    #[token("]")]
+    RBracket,
 
     /// A malformed number such as `1e`, `3px` or `1.2.3` (reported, then passed on as `Invalid`).
     #[regex(r"[0-9]+(\.[0-9]+)?([eE][+-]?|([eE][+-]?[0-9]+)?[A-Za-z_][A-Za-z0-9_]*)")]
@@ -158,6 +200,8 @@ keywords! {
     "let" => Let,
     "for" => For,
     "in" => In,
+    "if" => If,
+    "else" => Else,
     "true" => True,
     "false" => False,
     "auto" => Auto,
@@ -183,6 +227,18 @@ impl Token<'_> {
             Token::Minus => "-",
             Token::Star => "*",
             Token::Slash => "/",
+            Token::Percent => "%",
+            Token::EqEq => "==",
+            Token::NotEq => "!=",
+            Token::Less => "<",
+            Token::LessEq => "<=",
+            Token::Greater => ">",
+            Token::GreaterEq => ">=",
+            Token::AndAnd => "&&",
+            Token::OrOr => "||",
+            Token::Bang => "!",
+            Token::LBracket => "[",
+            Token::RBracket => "]",
             _ => "",
         }
     }
@@ -204,6 +260,7 @@ impl Token<'_> {
                 | Token::Sphere
                 | Token::Let
                 | Token::For
+                | Token::If
         )
     }
 }
@@ -227,10 +284,6 @@ pub struct Lexer<'s> {
     base: usize,
     /// A stray-character run not yet reported, so that `@@@` gives one diagnostic, not three.
     stray: Option<std::ops::Range<usize>>,
-    /// A token read past the stray run, returned next.
-    held: Option<Spanned<'s>>,
-    /// A `<` or `[` was read as `(`: its closing partner is read as `)` without a second report.
-    bracket_open: bool,
     /// Comments and blank lines met so far.
     pub trivia: Trivia,
 }
@@ -244,8 +297,6 @@ impl<'s> Lexer<'s> {
             inner,
             base,
             stray: None,
-            held: None,
-            bracket_open: false,
             trivia: Trivia::default(),
         }
     }
@@ -257,12 +308,10 @@ impl<'s> Lexer<'s> {
 
     /// The next token, or `None` at the end. Lexical problems go to `report`.
     pub fn next_token(&mut self, report: &mut dyn FnMut(SyntaxError)) -> Option<Spanned<'s>> {
-        if let Some(held) = self.held.take() {
-            return Some(held);
-        }
         loop {
             let Some(result) = self.inner.next() else {
-                return self.flush_stray(report);
+                self.flush_stray(report);
+                return None;
             };
             let range = self.inner.span();
             let span = Span::new(range.start, range.end);
@@ -344,45 +393,26 @@ impl<'s> Lexer<'s> {
                 }
                 other => other,
             };
-            let current = (range.start, token, range.end);
-            if self.stray.is_some()
-                && let Some(replacement) = self.flush_stray(report)
-            {
-                self.held = Some(current);
-                return Some(replacement);
-            }
-            return Some(current);
+            self.flush_stray(report);
+            return Some((range.start, token, range.end));
         }
     }
 
-    /// Reports the pending stray run. A lone `<`, `>`, `[` or `]` is probably a vector
-    /// written in another language's syntax: it is read as a parenthesis after one report.
-    fn flush_stray(&mut self, report: &mut dyn FnMut(SyntaxError)) -> Option<Spanned<'s>> {
-        let run = self.stray.take()?;
+    /// Reports the pending stray run.
+    fn flush_stray(&mut self, report: &mut dyn FnMut(SyntaxError)) {
+        let Some(run) = self.stray.take() else {
+            return;
+        };
         let text = &self.inner.source()[run.clone()];
         let span = Span::new(run.start, run.end);
-        let paren = match text {
-            "<" | "[" => Some(Token::LParen),
-            ">" | "]" => Some(Token::RParen),
-            _ => None,
-        };
-        let problem = if text.contains('\u{FFFD}') {
+        report(if text.contains('\u{FFFD}') {
             SyntaxError::InvalidUtf8 { span }
         } else {
             SyntaxError::Stray {
                 span,
                 text: text.to_string(),
             }
-        };
-        match paren {
-            Some(Token::RParen) if std::mem::take(&mut self.bracket_open) => {}
-            Some(Token::LParen) => {
-                self.bracket_open = true;
-                report(problem);
-            }
-            _ => report(problem),
-        }
-        paren.map(|t| (run.start, t, run.end))
+        });
     }
 }
 

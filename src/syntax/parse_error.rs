@@ -126,13 +126,13 @@ fn unexpected<'s>(
         Expected::NameAfter {
             keyword: prev.map(|p| describe(&p)).unwrap_or_default(),
         }
+    } else if expects_value && found_token == Token::Less {
+        return SyntaxError::AngleVector { span };
     } else if expects_value {
         Expected::Value(match (prev, prev2) {
             (Some(Token::Colon), Some(Token::Ident(name))) => ValueSite::Property(name.into()),
             (Some(Token::Colon), Some(Token::Material)) => ValueSite::Material,
-            (Some(op @ (Token::Plus | Token::Minus | Token::Star | Token::Slash)), _) => {
-                ValueSite::Operator(op.text())
-            }
+            (Some(op), _) if is_operator(op) => ValueSite::Operator(op.text()),
             (Some(Token::Eq), _) => ValueSite::Equals,
             _ => ValueSite::Other,
         })
@@ -179,4 +179,25 @@ fn expected_words(expected: &[String]) -> String {
         1 => words.remove(0),
         n => format!("{} or {}", words[..n - 1].join(", "), words[n - 1]),
     }
+}
+
+/// Whether a value must follow the token: a unary or binary operator.
+fn is_operator(token: Token<'_>) -> bool {
+    matches!(
+        token,
+        Token::Plus
+            | Token::Minus
+            | Token::Star
+            | Token::Slash
+            | Token::Percent
+            | Token::EqEq
+            | Token::NotEq
+            | Token::Less
+            | Token::LessEq
+            | Token::Greater
+            | Token::GreaterEq
+            | Token::AndAnd
+            | Token::OrOr
+            | Token::Bang
+    )
 }

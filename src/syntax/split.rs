@@ -66,10 +66,23 @@ const AHEAD: usize = 2;
 /// What kind of braces a `{` opened.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Braces {
-    /// A property block: `sphere { ... }`.
+    /// A property block (`sphere { ... }`) or braces in an expression (a material written in
+    /// place, the branches of an `if` that gives a value).
     Properties,
-    /// A loop body: `for i in 0..3 { ... }`.
+    /// A loop body (`for i in 0..3 { ... }`) or an `else` body.
     Items,
+    /// The body of an `if` item, which an `else` may follow.
+    IfBody,
+}
+
+/// A `for`, `if` or `else` item was begun and its body's `{` not yet met.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Header {
+    /// The braces the body opens.
+    body: Braces,
+    /// The open parentheses and brackets where the header began: a `{` inside more of them
+    /// belongs to an expression of the header.
+    parens: u32,
 }
 
 /// Hands out the tokens of one top-level item.
@@ -82,8 +95,10 @@ pub struct Splitter<'s> {
     injected: VecDeque<Spanned<'s>>,
     /// The open braces: what they opened and where.
     open: Vec<(Braces, Span)>,
-    /// A `for` was seen and its body's `{` not yet.
-    for_header: bool,
+    /// A `for`, `if` or `else` item was begun and its body's `{` not yet met.
+    header: Option<Header>,
+    /// The `else` next is an item's (it follows an `if` item's body).
+    else_item: bool,
     /// The item's first token.
     first: Option<Token<'s>>,
     /// Whether the item has had a `;` at depth 0 (for `let`).
@@ -116,7 +131,8 @@ impl<'s> Splitter<'s> {
             ahead: VecDeque::with_capacity(AHEAD),
             injected: VecDeque::new(),
             open: Vec::new(),
-            for_header: false,
+            header: None,
+            else_item: false,
             first: None,
             ended: false,
             over: false,
@@ -207,7 +223,8 @@ impl<'s> Splitter<'s> {
             let (start, kind, end) = token;
             match self.open.last().copied() {
                 None => {
-                    if kind.starts_item() && self.first.is_some() && !self.names_next() {
+                    let item_if = kind != Token::If || self.item_level_if();
+                    if kind.starts_item() && self.first.is_some() && !self.names_next() && item_if {
                         return self.cut_before(token);
                     }
                     if kind == Token::RBrace {
@@ -253,26 +270,44 @@ impl<'s> Splitter<'s> {
                     self.too_deep(Span::new(start, end));
                     continue;
                 }
-                Token::LParen => self.parens += 1,
-                Token::RParen => self.parens = self.parens.saturating_sub(1),
+                Token::LBracket if self.parens >= MAX_PARENS => {
+                    let skipped = self.skip_nested(token);
+                    self.injected.push_back(skipped);
+                    self.injected
+                        .push_back((skipped.2, Token::RBracket, skipped.2));
+                    return Some((start, Token::LBracket, end));
+                }
+                Token::LParen | Token::LBracket => self.parens += 1,
+                Token::RParen | Token::RBracket => self.parens = self.parens.saturating_sub(1),
                 _ => {}
             }
             match kind {
                 Token::LBrace => {
-                    let braces = if std::mem::take(&mut self.for_header) {
-                        Braces::Items
-                    } else {
-                        Braces::Properties
+                    let braces = match self.header {
+                        Some(header) if header.parens == self.parens => {
+                            self.header = None;
+                            header.body
+                        }
+                        _ => Braces::Properties,
                     };
                     self.open.push((braces, Span::new(start, end)));
                 }
                 Token::RBrace => {
-                    self.open.pop();
-                    if self.open.is_empty() {
+                    let closed = self.open.pop();
+                    // An `if` item's body: an `else` may continue the item.
+                    self.else_item = matches!(closed, Some((Braces::IfBody, _)))
+                        && matches!(self.peek(0), Some((_, Token::Else, _)));
+                    // A `let` ends at its `;`, whatever braces its value has.
+                    if self.open.is_empty() && !self.else_item && self.first != Some(Token::Let) {
                         self.over = true;
                     }
                 }
-                Token::For => self.for_header = true,
+                Token::For => self.begin_header(Braces::Items),
+                Token::If if self.item_level_if() => self.begin_header(Braces::IfBody),
+                Token::Else if std::mem::take(&mut self.else_item) => {
+                    // `else { ... }`, or `else if`, whose `if` begins a header of its own.
+                    self.begin_header(Braces::Items);
+                }
                 Token::Semi if self.open.is_empty() => {
                     self.ended = true;
                     self.over = true;
@@ -280,6 +315,26 @@ impl<'s> Splitter<'s> {
                 _ => {}
             }
             return Some(token);
+        }
+    }
+
+    fn begin_header(&mut self, body: Braces) {
+        self.header = Some(Header {
+            body,
+            parens: self.parens,
+        });
+    }
+
+    /// Whether an `if` here begins an item, not an expression: at the start of an item, or
+    /// after an item's `else`.
+    fn item_level_if(&self) -> bool {
+        match self.last {
+            None => true,
+            Some((_, last, _)) => {
+                matches!(last, Token::LBrace | Token::RBrace | Token::Semi)
+                    && !matches!(self.open.last(), Some((Braces::Properties, _)))
+                    || last == Token::Else && self.header.is_some()
+            }
         }
     }
 
@@ -304,11 +359,11 @@ impl<'s> Splitter<'s> {
         let mut end = open.2;
         while let Some((_, kind, token_end)) = self.peek(0) {
             let closes = match kind {
-                Token::LParen | Token::LBrace => {
+                Token::LParen | Token::LBrace | Token::LBracket => {
                     depth += 1;
                     false
                 }
-                Token::RParen | Token::RBrace => {
+                Token::RParen | Token::RBrace | Token::RBracket => {
                     depth -= 1;
                     depth == 0
                 }
@@ -339,7 +394,8 @@ impl<'s> Splitter<'s> {
             return false;
         }
         match kind {
-            Token::Let => false,
+            // `let` and `if` inside a block are values gone wrong, not items.
+            Token::Let | Token::If => false,
             Token::Material => !matches!(self.peek(1), Some((_, Token::Colon, _))),
             other => other.starts_item(),
         }
@@ -407,7 +463,7 @@ impl<'s> Splitter<'s> {
                 let end = self.last_end();
                 self.errors.push(SyntaxError::UnclosedAtEnd {
                     open: innermost,
-                    loop_body: braces == Braces::Items,
+                    loop_body: braces != Braces::Properties,
                     end: Span::at(end),
                 });
             }

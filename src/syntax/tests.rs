@@ -121,6 +121,21 @@ const PIECES: &[&str] = &[
     "material: m",
     "\u{FEFF}",
     "\u{FFFD}",
+    "if",
+    "else",
+    "%",
+    "==",
+    "<",
+    ">=",
+    "&&",
+    "||",
+    "!",
+    "[",
+    "]",
+    "[1, 2]",
+    "if c { 1 } else { 2 }",
+    "{ diffuse: rgb(1) }",
+    "m: glass",
 ];
 
 /// A deterministic xorshift sequence (no entropy: failures reproduce).
