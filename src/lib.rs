@@ -5,6 +5,7 @@
 //! `lower` (the checked program to a [`scene::Scene`]) → `render` → `cli` and, behind the
 //! `viewer` feature, `viewer`.
 
+pub mod atomic;
 pub mod check;
 pub mod cli;
 pub mod diag;

@@ -2,7 +2,7 @@
 
 use std::borrow::Cow;
 use std::fmt;
-use std::fs::{self, File};
+use std::fs::File;
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 
@@ -135,12 +135,29 @@ impl Picture for Film {
 pub fn write_image(picture: &impl Picture, path: &Path) -> Result<(), OutputError> {
     let format =
         Format::from_path(path).ok_or_else(|| OutputError::UnknownExtension(path.to_owned()))?;
-    let tmp = temp_path(path);
-    let result = write_to(picture, format, &tmp).and_then(|()| Ok(fs::rename(&tmp, path)?));
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+    // The data is made and checked before the file is created, so a bad picture leaves nothing.
+    let size = picture.size();
+    let data = match format {
+        Format::Png | Format::Ppm => Data::Rgb8(picture.rgb8()),
+        Format::Exr | Format::Hdr => Data::RgbF32(picture.rgb_f32()),
+    };
+    check_len(data.len(), size)?;
+    crate::atomic::write_file(path, |out| encode(&data, format, size, out))
+}
+
+/// An image's pixels, as a format takes them.
+enum Data<'a> {
+    Rgb8(Vec<u8>),
+    RgbF32(Cow<'a, [f32]>),
+}
+
+impl Data<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Data::Rgb8(v) => v.len(),
+            Data::RgbF32(v) => v.len(),
+        }
     }
-    result
 }
 
 /// Whether `len` channel values fill `size` (the encoders panic otherwise).
@@ -155,56 +172,32 @@ fn check_len(len: usize, size: (u32, u32)) -> Result<(), OutputError> {
     }
 }
 
-fn write_to(picture: &impl Picture, format: Format, tmp: &Path) -> Result<(), OutputError> {
-    let size = picture.size();
-    let (w, h) = size;
-    // The data is made and checked before the file is created, so a bad picture leaves nothing.
-    let mut out;
-    match format {
-        Format::Png | Format::Ppm => {
-            let rgb8 = picture.rgb8();
-            check_len(rgb8.len(), size)?;
-            out = BufWriter::new(File::create(tmp)?);
-            if format == Format::Png {
-                PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Adaptive)
-                    .write_image(&rgb8, w, h, ExtendedColorType::Rgb8)?
-            } else {
-                PnmEncoder::new(&mut out)
-                    .with_subtype(PnmSubtype::Pixmap(SampleEncoding::Binary))
-                    .write_image(&rgb8, w, h, ExtendedColorType::Rgb8)?
-            }
+fn encode(
+    data: &Data<'_>,
+    format: Format,
+    (w, h): (u32, u32),
+    out: &mut BufWriter<&mut File>,
+) -> Result<(), OutputError> {
+    match (format, data) {
+        (Format::Png, Data::Rgb8(rgb8)) => {
+            PngEncoder::new_with_quality(out, CompressionType::Fast, FilterType::Adaptive)
+                .write_image(rgb8, w, h, ExtendedColorType::Rgb8)?
         }
-        Format::Exr | Format::Hdr => {
-            let rgb = picture.rgb_f32();
-            check_len(rgb.len(), size)?;
-            out = BufWriter::new(File::create(tmp)?);
-            if format == Format::Exr {
-                let bytes: Vec<u8> = rgb.iter().flat_map(|v| v.to_ne_bytes()).collect();
-                OpenExrEncoder::new(&mut out).write_image(
-                    &bytes,
-                    w,
-                    h,
-                    ExtendedColorType::Rgb32F,
-                )?
-            } else {
-                let pixels: Vec<Rgb<f32>> = rgb
-                    .chunks_exact(3)
-                    .map(|c| Rgb([c[0].max(0.0), c[1].max(0.0), c[2].max(0.0)]))
-                    .collect();
-                HdrEncoder::new(&mut out).encode(&pixels, w as usize, h as usize)?
-            }
+        (Format::Ppm, Data::Rgb8(rgb8)) => PnmEncoder::new(out)
+            .with_subtype(PnmSubtype::Pixmap(SampleEncoding::Binary))
+            .write_image(rgb8, w, h, ExtendedColorType::Rgb8)?,
+        (Format::Exr, Data::RgbF32(rgb)) => {
+            let bytes: Vec<u8> = rgb.iter().flat_map(|v| v.to_ne_bytes()).collect();
+            OpenExrEncoder::new(out).write_image(&bytes, w, h, ExtendedColorType::Rgb32F)?
         }
+        (Format::Hdr, Data::RgbF32(rgb)) => {
+            let pixels: Vec<Rgb<f32>> = rgb
+                .chunks_exact(3)
+                .map(|c| Rgb([c[0].max(0.0), c[1].max(0.0), c[2].max(0.0)]))
+                .collect();
+            HdrEncoder::new(out).encode(&pixels, w as usize, h as usize)?
+        }
+        _ => unreachable!("the data matches the format"),
     }
-    let file = out.into_inner().map_err(|e| e.into_error())?;
-    file.sync_all()?;
     Ok(())
-}
-
-/// `dir/.name.tmp-PID` next to `path`, so the final rename stays on one file system.
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }

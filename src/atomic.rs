@@ -1,0 +1,86 @@
+//! Writing a file so that no failure loses or clobbers anything: the content goes to a new
+//! temporary file beside the target — created exclusively, under a random name, so it cannot be
+//! a link someone planted — which is renamed over the target only once complete. On any error the
+//! temporary is removed and an existing target is left as it was.
+//!
+//! Temporaries are named `.rayq-XXXXXX.tmp`: short, so they fit wherever the target's name fits,
+//! and recognisable if a killed process leaves one behind.
+
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::Path;
+
+/// The prefix of every temporary file rayq writes.
+pub const TEMP_PREFIX: &str = ".rayq-";
+/// The suffix of every temporary file rayq writes.
+pub const TEMP_SUFFIX: &str = ".tmp";
+
+/// Writes `path` with what `write` puts in a buffered writer (which can seek, as the EXR encoder
+/// needs), atomically.
+pub fn write_file<E: From<io::Error>>(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<&mut File>) -> Result<(), E>,
+) -> Result<(), E> {
+    let dir = match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    };
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(TEMP_PREFIX).suffix(TEMP_SUFFIX);
+    // What a newly created file gets: read and write for all, less the umask, which the kernel
+    // applies at creation (tempfile's own default is for the owner only).
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let mut tmp = builder.tempfile_in(dir)?;
+    {
+        let mut out = BufWriter::new(tmp.as_file_mut());
+        write(&mut out)?;
+        out.flush()?;
+    }
+    tmp.as_file().sync_all()?;
+    // Dropping `tmp` on an error above removed it; a failed rename removes it too.
+    tmp.persist(path).map_err(|e| e.error)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn replaces_the_target_and_leaves_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.txt");
+        std::fs::write(&path, "old").unwrap();
+        write_file::<io::Error>(&path, |w| w.write_all(b"new")).unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_failed_write_keeps_the_old_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.txt");
+        std::fs::write(&path, "old").unwrap();
+        let result = write_file(&path, |w| {
+            w.write_all(b"half")?;
+            Err(io::Error::other("failed"))
+        });
+        assert!(result.is_err());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_planted_link_is_replaced_not_followed() {
+        let dir = tempfile::tempdir().unwrap();
+        let victim = dir.path().join("victim.txt");
+        std::fs::write(&victim, "precious").unwrap();
+        let path = dir.path().join("out.txt");
+        std::os::unix::fs::symlink(&victim, &path).unwrap();
+        write_file::<io::Error>(&path, |w| w.write_all(b"image")).unwrap();
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
+        assert!(!std::fs::symlink_metadata(&path).unwrap().file_type().is_symlink());
+    }
+}
