@@ -67,7 +67,7 @@ pub fn compile(source: &Source, options: &CompileOptions) -> Compiled {
     let mut trivia = syntax::Trivia::default();
     syntax::parse_items(
         source.text(),
-        &mut |error| diagnostics.syntax(error.diag()),
+        &mut |error| diagnostics.syntax_with(|| error.diag()),
         &mut trivia,
         |item| checker.check_item(&item),
     );

@@ -268,6 +268,9 @@ pub enum CheckError {
         span: Span,
         /// A variable or material close to it.
         suggestion: Option<String>,
+        /// Where a variable of this name is bound elsewhere, and whether that was before this
+        /// use (in a scope that has closed) rather than after it.
+        elsewhere: Option<(Span, bool)>,
         /// Whether it is written where a material could stand (a `let`'s value, a list), not
         /// in arithmetic.
         could_be_material: bool,
@@ -570,6 +573,64 @@ impl CheckError {
             CheckError::LightInsideObject { .. } => Code::LightInsideObject,
             CheckError::EyeInsideObject { .. } => Code::EyeInsideObject,
             CheckError::EmptyRange { .. } => Code::EmptyRange,
+        }
+    }
+
+    /// Where its primary label is: what a problem is told apart by, before it is worded.
+    pub fn span(&self) -> Span {
+        match self {
+            CheckError::BranchTypes { spans, .. } => spans[1],
+            CheckError::MixedList { other, .. } => other.1,
+            CheckError::ConflictingOffsetAndPoint { point, .. } => *point,
+            CheckError::DivisionByZero { divisor, .. } => *divisor,
+            CheckError::EyeAtLookAt { look_at, .. } => *look_at,
+            CheckError::UpParallel { up, look_at, .. } => up.map_or(*look_at, |(span, _)| span),
+            CheckError::EnergyGain { reflectivity, .. } => *reflectivity,
+            CheckError::UnknownProperty { span, .. }
+            | CheckError::DuplicateProperty { span, .. }
+            | CheckError::MissingProperty { span, .. }
+            | CheckError::WrongType { span, .. }
+            | CheckError::RangeBoundNotNumber { span, .. }
+            | CheckError::CannotNegate { span, .. }
+            | CheckError::ComponentNotNumber { span, .. }
+            | CheckError::BadOperands { span, .. }
+            | CheckError::BadArguments { span, .. }
+            | CheckError::CannotNot { span, .. }
+            | CheckError::BadComparison { span, .. }
+            | CheckError::BadLogic { span, .. }
+            | CheckError::ConditionNotBool { span, .. }
+            | CheckError::EmptyList { span }
+            | CheckError::IndexOutOfRange { span, .. }
+            | CheckError::IndexNotInteger { span, .. }
+            | CheckError::NotAList { span, .. }
+            | CheckError::ListOverLimit { span, .. }
+            | CheckError::CyclicMaterial { span, .. }
+            | CheckError::MaterialNotValue { span, .. }
+            | CheckError::UnknownVariable { span, .. }
+            | CheckError::UnknownMaterial { span, .. }
+            | CheckError::UnknownFunction { span, .. }
+            | CheckError::UnknownLightKind { span, .. }
+            | CheckError::WrongArgumentCount { span, .. }
+            | CheckError::DuplicateMaterial { span, .. }
+            | CheckError::DuplicateVariable { span, .. }
+            | CheckError::DuplicateBlock { span, .. }
+            | CheckError::MisplacedItem { span, .. }
+            | CheckError::BadVector { span, .. }
+            | CheckError::Domain { span, .. }
+            | CheckError::NotFinite { span, .. }
+            | CheckError::OutOfRange { span, .. }
+            | CheckError::CannotNormalise { span, .. }
+            | CheckError::PropertyNotInteger { span, .. }
+            | CheckError::BoundNotInteger { span, .. }
+            | CheckError::LoopOverLimit { span, .. }
+            | CheckError::ObjectOverLimit { span, .. }
+            | CheckError::UnusedMaterial { span, .. }
+            | CheckError::UnusedVariable { span, .. }
+            | CheckError::NoLights { span }
+            | CheckError::NoCamera { span }
+            | CheckError::LightInsideObject { span, .. }
+            | CheckError::EyeInsideObject { span, .. }
+            | CheckError::EmptyRange { span, .. } => *span,
         }
     }
 
@@ -911,6 +972,7 @@ impl CheckError {
                 name,
                 span,
                 suggestion,
+                elsewhere,
                 could_be_material,
             } => {
                 let label = if *could_be_material {
@@ -918,9 +980,30 @@ impl CheckError {
                 } else {
                     "not defined by any `let` or `for` in scope"
                 };
-                error(format!("unknown variable `{name}`"))
-                    .with_label(*span, label)
-                    .with_did_you_mean(*span, suggestion.as_deref(), None)
+                let diag = error(format!("unknown variable `{name}`"));
+                match *elsewhere {
+                    Some((at, true)) => diag
+                        .with_label(*span, "not in scope here")
+                        .with_label(at, "defined here, in a loop or `if` that has ended")
+                        .with_help(format!(
+                            "a variable lives until the end of the block it is defined in; \
+                             define `{name}` outside it to use it here"
+                        )),
+                    Some((at, false)) if at.start < span.start => diag
+                        .with_label(*span, "used in its own definition")
+                        .with_label(at, "being defined here")
+                        .with_help(format!(
+                            "the value of `{name}` is worked out before `{name}` exists; \
+                             write it without `{name}`"
+                        )),
+                    Some((at, false)) => diag
+                        .with_label(*span, "used before it is defined")
+                        .with_label(at, "defined here")
+                        .with_help(format!("move the `let` of `{name}` above its first use")),
+                    None => diag
+                        .with_label(*span, label)
+                        .with_did_you_mean(*span, suggestion.as_deref(), None),
+                }
             }
             CheckError::UnknownMaterial {
                 name,

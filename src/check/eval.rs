@@ -281,16 +281,8 @@ impl<'s> Evaluator<'_, 's> {
             Lookup::Poisoned => None,
             Lookup::Unbound => {
                 let id = self.names.intern(name);
-                if !self.names.is_mentioned(id) {
-                    // If no material has this name, the mistake is reported here: say which
-                    // variable was meant.
-                    let suggestion = if self.names.material(id).is_none() {
-                        self.scope.closest(name)
-                    } else {
-                        None
-                    };
-                    self.names.mention(id, span, suggestion);
-                }
+                let scope = &*self.scope;
+                self.names.mention(id, span, || scope.was_bound(name));
                 Some(Value::Name(id))
             }
         }

@@ -18,6 +18,8 @@ pub mod scope;
 pub mod value;
 mod warnings;
 
+use std::collections::HashSet;
+
 use glam::DVec3;
 
 use crate::check::error::CheckError;
@@ -138,6 +140,10 @@ pub struct Checker<'s> {
     saw_light: bool,
     /// Length of the source in bytes, for [`Checker::grow_spheres`] (0: unknown).
     source_len: usize,
+    /// Unused variables, each once, in the order their scopes closed: reported at the end, as
+    /// a variable offered as the fix for a misspelt name was meant and so is not unused.
+    unused: Vec<(&'s str, Span)>,
+    unused_seen: HashSet<Span>,
 }
 
 impl<'s> Checker<'s> {
@@ -160,6 +166,8 @@ impl<'s> Checker<'s> {
             render_span: None,
             saw_light: false,
             source_len: 0,
+            unused: Vec::new(),
+            unused_seen: HashSet::new(),
         }
     }
 
@@ -186,7 +194,15 @@ impl<'s> Checker<'s> {
         let unused = self.scope.finish();
         self.report_unused(unused);
         self.materials.resolve(&mut self.names, &mut self.report);
-        warnings::resolve_names(&mut self.names, &self.materials, &mut self.report);
+        warnings::resolve_names(&mut self.names, &self.materials, &self.scope, &mut self.report);
+        for (name, span) in std::mem::take(&mut self.unused) {
+            if !self.names.suggested.contains(name) {
+                self.report.report(CheckError::UnusedVariable {
+                    name: name.to_string(),
+                    span,
+                });
+            }
+        }
         self.out.materials = std::mem::take(&mut self.materials.named);
         self.out.anonymous = std::mem::take(&mut self.materials.anonymous);
         self.out.names = std::mem::take(&mut self.names.infos);
@@ -214,10 +230,9 @@ impl<'s> Checker<'s> {
 
     fn report_unused(&mut self, unused: Vec<(&'s str, Span)>) {
         for (name, span) in unused {
-            self.report.report(CheckError::UnusedVariable {
-                name: name.to_string(),
-                span,
-            });
+            if self.unused_seen.insert(span) {
+                self.unused.push((name, span));
+            }
         }
     }
 

@@ -5,7 +5,7 @@ use std::collections::HashSet;
 
 use crate::check::error::CheckError;
 use crate::check::value::Value;
-use crate::diag::{Code, Diagnostics};
+use crate::diag::{Code, Diagnostics, Severity};
 use crate::source::Span;
 
 /// Collects the checker's diagnostics.
@@ -28,10 +28,9 @@ impl<'s> Reporter<'s> {
         }
     }
 
-    /// Whether a problem with this code was already reported at `span` (so that its
-    /// suggestions need not be computed again).
-    pub fn seen(&self, code: Code, span: Span) -> bool {
-        self.reported.contains(&(code, span))
+    /// Whether an error would still be shown (so that its suggestions are worth working out).
+    pub fn has_room(&self) -> bool {
+        self.diags.has_room(Severity::Error)
     }
 
     /// The iteration note for a problem found now: "(when i = 3)".
@@ -60,11 +59,22 @@ impl<'s> Reporter<'s> {
     /// Reports a problem with the note of the iteration where it was found (for problems
     /// decided when the file is done).
     pub fn report_with(&mut self, problem: CheckError, note: Option<String>) {
-        let mut diag = problem.diag();
-        let span = diag.primary_span().unwrap_or_default();
-        if !self.reported.insert((diag.code, span)) {
+        let code = problem.code();
+        if !self.reported.insert((code, problem.span())) {
             return;
         }
+        // Past the cap a problem is only counted: a flood of them costs no wording.
+        let severity = if problem.is_warning() {
+            Severity::Warning
+        } else {
+            Severity::Error
+        };
+        if !self.diags.has_room(severity) {
+            self.diags.count_dropped(severity);
+            return;
+        }
+        let mut diag = problem.diag();
+        debug_assert_eq!(diag.primary_span(), Some(problem.span()), "{code}");
         if let (Some(note), Some(label)) = (note, diag.labels.first_mut()) {
             let sep = if label.text.is_empty() { "" } else { " " };
             label.text = format!("{}{sep}{note}", label.text);

@@ -5,7 +5,6 @@
 use std::collections::HashSet;
 
 use crate::check::value::Value;
-use crate::diag::closest;
 use crate::source::Span;
 use crate::syntax::ast::Ident;
 
@@ -37,6 +36,11 @@ pub struct Scope<'s> {
     vars: Vec<Var<'s>>,
     /// Start of each open scope in `vars`.
     starts: Vec<usize>,
+    /// Every name ever bound, with its first binding, in the order first bound: for
+    /// did-you-mean and "defined elsewhere" when the file is done, in an order that does not
+    /// depend on hashing.
+    ever_bound: Vec<(&'s str, Span)>,
+    ever_bound_index: foldhash::HashSet<&'s str>,
 }
 
 impl<'s> Scope<'s> {
@@ -54,6 +58,8 @@ impl<'s> Scope<'s> {
             .collect::<Vec<_>>();
         Scope {
             starts: vec![vars.len()],
+            ever_bound: Vec::new(),
+            ever_bound_index: vars.iter().map(|v| v.name).collect(),
             vars,
         }
     }
@@ -69,15 +75,6 @@ impl<'s> Scope<'s> {
         }
     }
 
-    /// The variable in scope closest to `name`, marked used (it was meant).
-    pub fn closest(&mut self, name: &str) -> Option<&'s str> {
-        let best = closest(name, self.vars.iter().map(|v| v.name))?;
-        if let Some(var) = self.vars.iter_mut().rev().find(|v| v.name == best) {
-            var.used = true;
-        }
-        Some(best)
-    }
-
     /// Binds a name in the innermost scope (`None`: its value failed), or returns the span of
     /// the binding of that name already there.
     pub fn bind(
@@ -90,6 +87,9 @@ impl<'s> Scope<'s> {
         if let Some(earlier) = self.vars[start..].iter().find(|v| v.name == name.name) {
             return Err(earlier.span);
         }
+        if self.ever_bound_index.insert(name.name) {
+            self.ever_bound.push((name.name, name.span));
+        }
         self.vars.push(Var {
             name: name.name,
             used: value.is_none(),
@@ -98,6 +98,18 @@ impl<'s> Scope<'s> {
             is_loop,
         });
         Ok(())
+    }
+
+    /// Whether a variable of this name has been bound so far, in any scope.
+    pub fn was_bound(&self, name: &str) -> bool {
+        self.ever_bound_index.contains(name)
+    }
+
+    /// Every name ever bound in the file (in any scope), with where it was first bound, and
+    /// the builtin constants.
+    pub fn ever_bound(&self) -> impl Iterator<Item = (&'s str, Span)> + '_ {
+        let constants = self.vars[..self.starts[0]].iter();
+        constants.map(|v| (v.name, v.span)).chain(self.ever_bound.iter().copied())
     }
 
     /// Opens a scope.
@@ -143,9 +155,12 @@ pub struct NameInfo<'s> {
     pub material: Option<u32>,
     /// Whether an object (or another material, as its base) uses it as its material.
     pub used: bool,
-    /// The first place it is written as a value, with the variable closest to it there: if no
-    /// material has this name, the mistake is reported there, once.
-    pub first_mention: Option<(Span, Option<&'s str>)>,
+    /// The first place it is written as a value: if no material has this name, the mistake is
+    /// reported there, once.
+    pub first_mention: Option<Span>,
+    /// Whether a variable of this name had been bound, in a scope closed by then, at the first
+    /// mention.
+    pub bound_before: bool,
     /// Whether that first mention is the whole value of a `material:` property, so that an
     /// unknown name there is an unknown material rather than an unknown variable.
     pub mentioned_as_material: bool,
@@ -190,6 +205,7 @@ impl<'s> Names<'s> {
             material: None,
             used: false,
             first_mention: None,
+            bound_before: false,
             mentioned_as_material: false,
         });
         self.ids.insert(name, id);
@@ -211,16 +227,14 @@ impl<'s> Names<'s> {
         self.infos[id as usize].material
     }
 
-    /// Whether the name has been written as a value before.
-    pub fn is_mentioned(&self, id: u32) -> bool {
-        self.infos[id as usize].first_mention.is_some()
-    }
-
-    /// Notes the first place the name is written as a value.
-    pub fn mention(&mut self, id: u32, span: Span, suggestion: Option<&'s str>) {
-        self.infos[id as usize]
-            .first_mention
-            .get_or_insert((span, suggestion));
+    /// Notes the first place the name is written as a value, and whether a variable of this
+    /// name had been bound by then (in a scope that has since closed).
+    pub fn mention(&mut self, id: u32, span: Span, bound_before: impl FnOnce() -> bool) {
+        let info = &mut self.infos[id as usize];
+        if info.first_mention.is_none() {
+            info.first_mention = Some(span);
+            info.bound_before = bound_before();
+        }
     }
 
     /// Notes a use of the name as a material; `span` is where it is written, if it is the
@@ -228,7 +242,7 @@ impl<'s> Names<'s> {
     pub fn use_as_material(&mut self, id: u32, span: Option<Span>) {
         let info = &mut self.infos[id as usize];
         info.used = true;
-        if let (Some(span), Some((first, _))) = (span, info.first_mention)
+        if let (Some(span), Some(first)) = (span, info.first_mention)
             && span == first
         {
             info.mentioned_as_material = true;

@@ -9,7 +9,7 @@ use glam::DVec3;
 use crate::check::error::CheckError;
 use crate::check::materials::Materials;
 use crate::check::report::Reporter;
-use crate::check::scope::Names;
+use crate::check::scope::{Names, Scope};
 use crate::check::{Checked, MaterialRef};
 use crate::diag::closest;
 use crate::scene::LightKind;
@@ -21,6 +21,7 @@ use crate::source::Span;
 pub fn resolve_names<'s>(
     names: &mut Names<'s>,
     materials: &Materials<'s>,
+    variables: &Scope<'s>,
     report: &mut Reporter<'s>,
 ) {
     let declared: Vec<&'s str> = materials.named.iter().map(|m| m.name.name).collect();
@@ -28,10 +29,22 @@ pub fn resolve_names<'s>(
     let as_values: HashSet<Span> = names.not_values.iter().map(|u| u.span).collect();
     let mut found: Vec<(Span, CheckError, Option<String>)> = Vec::new();
     for info in names.infos.iter().filter(|n| n.material.is_none()) {
-        let Some((span, variable)) = info.first_mention else {
+        let Some(span) = info.first_mention else {
             continue;
         };
-        let material = closest(info.text, declared.iter().copied());
+        // Suggestions are worked out only for what will be shown.
+        let shown = report.has_room();
+        let material = shown
+            .then(|| closest(info.text, declared.iter().copied()))
+            .flatten();
+        // A name bound somewhere else in the file: in a scope that has closed, or later.
+        let elsewhere = variables
+            .ever_bound()
+            .find(|&(name, _)| name == info.text)
+            .map(|(_, at)| at);
+        let variable = (shown && elsewhere.is_none())
+            .then(|| closest(info.text, variables.ever_bound().map(|(name, _)| name)))
+            .flatten();
         let problem = if info.mentioned_as_material {
             if let Some(best) = material {
                 names.suggested.insert(best);
@@ -42,10 +55,14 @@ pub fn resolve_names<'s>(
                 suggestion: material.map(String::from),
             }
         } else {
+            // The name offered was meant, so it is not reported unused.
+            let suggestion = variable.or(material);
+            names.suggested.extend(suggestion);
             CheckError::UnknownVariable {
                 name: info.text.to_string(),
                 span,
-                suggestion: variable.or(material).map(String::from),
+                suggestion: suggestion.map(String::from),
+                elsewhere: elsewhere.map(|at| (at, info.bound_before)),
                 could_be_material: !as_values.contains(&span),
             }
         };

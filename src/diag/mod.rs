@@ -168,10 +168,32 @@ impl Diagnostics {
 
     /// Records a lexical or syntax error.
     pub fn syntax(&mut self, diag: Diag) {
-        if self.syntax.len() + self.semantic.len() < self.cap {
-            self.syntax.push(diag);
+        self.syntax_with(|| diag);
+    }
+
+    /// Records a lexical or syntax error, worded only if it is kept (past the cap it is only
+    /// counted, so that a flood of errors costs no wording).
+    pub fn syntax_with(&mut self, diag: impl FnOnce() -> Diag) {
+        if self.has_room(Severity::Error) {
+            self.syntax.push(diag());
         } else {
             self.dropped_errors += 1;
+        }
+    }
+
+    /// Whether one more diagnostic of this severity would be kept.
+    pub fn has_room(&self, severity: Severity) -> bool {
+        match severity {
+            Severity::Error => self.syntax.len() + self.semantic.len() < self.cap,
+            Severity::Warning => self.warnings.len() < self.cap,
+        }
+    }
+
+    /// Counts a diagnostic that is not kept.
+    pub fn count_dropped(&mut self, severity: Severity) {
+        match severity {
+            Severity::Error => self.dropped_errors += 1,
+            Severity::Warning => self.dropped_warnings += 1,
         }
     }
 

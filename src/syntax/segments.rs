@@ -9,7 +9,6 @@
 //! worker stopped. So the items, their diagnostics and the trivia are those of one thread, for
 //! any number of threads and wherever segments were cut.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex};
 
 use crate::syntax::ast::Item;
@@ -59,7 +58,8 @@ fn item_start_after(source: &str, from: usize) -> Option<usize> {
     let bytes = source.as_bytes();
     let mut at = from;
     loop {
-        let line = at + source.get(at..)?.find('\n')? + 1;
+        // By bytes: `from` may fall inside a character.
+        let line = at + bytes.get(at..)?.iter().position(|&b| b == b'\n')? + 1;
         let rest = &bytes[line..];
         // Not `material:` (a property at the start of a line).
         let keyword = item_keywords().any(|k| {
@@ -104,28 +104,34 @@ fn read_segment(source: &str, start: usize, end: usize) -> Segment<'_> {
     segment
 }
 
-/// The segments between threads.
+/// A segment's state, shared by the threads.
+enum Slot<'s> {
+    /// No thread has begun it.
+    Waiting,
+    /// A thread is reading it.
+    Reading,
+    /// Read, and not yet handed out.
+    Ready(Segment<'s>),
+    /// Handed out, or no reading arrives at it: nothing more to do.
+    Gone,
+}
+
+/// The segments between threads: one lock over all of their state.
 struct Shared<'s> {
     source: &'s str,
     /// Segment starts; the last segment ends at the end of the source.
     cuts: Vec<usize>,
-    /// Whoever sets a segment's flag reads it: a worker, or the handing-out thread when it needs
-    /// the segment before any worker began it.
-    claimed: Vec<AtomicBool>,
-    /// The next segment for a worker to try.
-    next: AtomicUsize,
-    /// Read segments, and how many the handing-out thread is past.
     state: Mutex<State<'s>>,
     changed: Condvar,
+    /// How many segments past the one being handed out may be read ahead.
     window: usize,
 }
 
 struct State<'s> {
-    ready: Vec<Option<Segment<'s>>>,
-    /// Segments handed out or skipped: workers stay within `window` of it.
+    slots: Vec<Slot<'s>>,
+    /// Segments before this one are gone: workers stay within `window` of it.
     passed: usize,
-    /// Segments no reading will arrive at: their results are dropped.
-    skipped: Vec<bool>,
+    /// The handing-out thread is done (or failed): workers stop.
     done: bool,
 }
 
@@ -135,43 +141,52 @@ impl<'s> Shared<'s> {
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, State<'s>> {
-        // A worker cannot panic while holding the lock; if one did, its segment is missing and
-        // this thread reads it itself.
+        // Nothing panics while the lock is held; if it did, the state is still consistent.
         self.state.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// A worker: reads unclaimed segments in order, within the window.
+    /// Claims the first waiting segment in `from..` within the window, if any.
+    fn claim(&self, state: &mut State<'s>, from: usize) -> Option<usize> {
+        let end = (state.passed + self.window).min(self.cuts.len());
+        let k = (from..end).find(|&k| matches!(state.slots[k], Slot::Waiting))?;
+        state.slots[k] = Slot::Reading;
+        Some(k)
+    }
+
+    /// Reads segment `k` (claimed) and stores it, unless it was dropped meanwhile. A panic would
+    /// leave the handing-out thread waiting for it: an empty segment is stored instead, and that
+    /// thread reads the text itself and meets the same problem.
+    fn read(&self, k: usize) {
+        let (start, end) = (self.cuts[k], self.end_of(k));
+        let segment = std::panic::catch_unwind(|| read_segment(self.source, start, end))
+            .unwrap_or_else(|_| Segment {
+                reached: start,
+                ..Segment::default()
+            });
+        let mut state = self.lock();
+        if matches!(state.slots[k], Slot::Reading) {
+            state.slots[k] = Slot::Ready(segment);
+        }
+        self.changed.notify_all();
+    }
+
+    /// A worker: reads waiting segments in order, within the window, until done.
     fn work(&self) {
+        let mut state = self.lock();
         loop {
-            let k = self.next.fetch_add(1, Ordering::Relaxed);
-            if k >= self.cuts.len() {
+            if state.done {
                 return;
             }
-            {
-                let mut state = self.lock();
-                while k >= state.passed + self.window && !state.done {
-                    state = self.changed.wait(state).unwrap_or_else(|e| e.into_inner());
+            let from = state.passed;
+            match self.claim(&mut state, from) {
+                Some(k) => {
+                    drop(state);
+                    self.read(k);
+                    state = self.lock();
                 }
-                if state.done {
-                    return;
-                }
+                None if state.passed >= self.cuts.len() => return,
+                None => state = self.changed.wait(state).unwrap_or_else(|e| e.into_inner()),
             }
-            if self.claimed[k].swap(true, Ordering::AcqRel) {
-                continue;
-            }
-            let (start, end) = (self.cuts[k], self.end_of(k));
-            // A panic would leave this thread waiting: hand over an empty segment instead, and
-            // the reading on this thread meets the same problem itself.
-            let segment = std::panic::catch_unwind(|| read_segment(self.source, start, end))
-                .unwrap_or_else(|_| Segment {
-                    reached: start,
-                    ..Segment::default()
-                });
-            let mut state = self.lock();
-            if !state.skipped[k] {
-                state.ready[k] = Some(segment);
-            }
-            self.changed.notify_all();
         }
     }
 
@@ -179,49 +194,52 @@ impl<'s> Shared<'s> {
     /// a worker reads it, this thread reads a later segment no worker has begun rather than wait,
     /// so that a machine whose other cores are busy runs at one thread's speed, not slower.
     fn take(&self, k: usize) -> Segment<'s> {
-        let segment = if !self.claimed[k].swap(true, Ordering::AcqRel) {
-            read_segment(self.source, self.cuts[k], self.end_of(k))
-        } else {
-            loop {
-                let mut state = self.lock();
-                if let Some(segment) = state.ready[k].take() {
-                    break segment;
+        let mut state = self.lock();
+        loop {
+            match std::mem::replace(&mut state.slots[k], Slot::Gone) {
+                Slot::Ready(segment) => {
+                    state.passed = k + 1;
+                    self.changed.notify_all();
+                    return segment;
                 }
-                let ahead = (k + 1..(state.passed + self.window).min(self.cuts.len()))
-                    .find(|&j| !self.claimed[j].swap(true, Ordering::AcqRel));
-                match ahead {
-                    Some(j) => {
-                        drop(state);
-                        let segment = read_segment(self.source, self.cuts[j], self.end_of(j));
-                        self.lock().ready[j] = Some(segment);
-                    }
-                    None => drop(self.changed.wait(state).unwrap_or_else(|e| e.into_inner())),
+                Slot::Waiting => {
+                    drop(state);
+                    let segment = read_segment(self.source, self.cuts[k], self.end_of(k));
+                    let mut state = self.lock();
+                    state.passed = k + 1;
+                    self.changed.notify_all();
+                    return segment;
                 }
+                taken => state.slots[k] = taken,
             }
-        };
-        self.pass(k);
-        segment
+            match self.claim(&mut state, k + 1) {
+                Some(j) => {
+                    drop(state);
+                    self.read(j);
+                    state = self.lock();
+                }
+                None => state = self.changed.wait(state).unwrap_or_else(|e| e.into_inner()),
+            }
+        }
     }
 
     /// No reading arrives at segment `k`: drop it, and let the workers go on.
     fn skip(&self, k: usize) {
-        self.claimed[k].store(true, Ordering::Release);
         let mut state = self.lock();
-        state.skipped[k] = true;
-        state.ready[k] = None;
-        drop(state);
-        self.pass(k);
-    }
-
-    fn pass(&self, k: usize) {
-        let mut state = self.lock();
+        state.slots[k] = Slot::Gone;
         state.passed = state.passed.max(k + 1);
         self.changed.notify_all();
     }
+}
 
-    fn finish(&self) {
-        self.lock().done = true;
-        self.changed.notify_all();
+/// Tells the workers to stop when the handing-out thread is done, however it ends (a panic on
+/// it would otherwise leave them waiting, and the scope joining them, for ever).
+struct Finish<'a, 's>(&'a Shared<'s>);
+
+impl Drop for Finish<'_, '_> {
+    fn drop(&mut self) {
+        self.0.lock().done = true;
+        self.0.changed.notify_all();
     }
 }
 
@@ -232,12 +250,9 @@ pub fn parse<'s>(reader: &mut Reader<'_, 's>, cuts: Vec<usize>, mut each: impl F
     let workers = (rayon::current_num_threads() - 1).clamp(1, MAX_WINDOW);
     let shared = Shared {
         source,
-        claimed: (0..count).map(|_| AtomicBool::new(false)).collect(),
-        next: AtomicUsize::new(0),
         state: Mutex::new(State {
-            ready: (0..count).map(|_| None).collect(),
+            slots: (0..count).map(|_| Slot::Waiting).collect(),
             passed: 0,
-            skipped: vec![false; count],
             done: false,
         }),
         changed: Condvar::new(),
@@ -248,6 +263,7 @@ pub fn parse<'s>(reader: &mut Reader<'_, 's>, cuts: Vec<usize>, mut each: impl F
         for _ in 0..workers {
             scope.spawn(|| shared.work());
         }
+        let _finish = Finish(&shared);
         let mut at = 0;
         let mut k = 0;
         loop {
@@ -274,6 +290,5 @@ pub fn parse<'s>(reader: &mut Reader<'_, 's>, cuts: Vec<usize>, mut each: impl F
             }
             at = reader.item(at, &mut each);
         }
-        shared.finish();
     });
 }

@@ -289,3 +289,28 @@ fn segments_read_what_one_thread_reads() {
         assert_eq!(segmented, read(&text, false), "{broken:?}");
     }
 }
+
+/// A panic on the handing-out thread (in the checker, say) propagates: the workers are told to
+/// stop, and the scope that joins them returns.
+#[test]
+fn a_panic_while_handing_out_segments_is_not_a_hang() {
+    let (done, finished) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let text = big(&[]);
+        let result = std::panic::catch_unwind(|| {
+            let mut errors = |_| {};
+            let mut trivia = Trivia::default();
+            let mut reader = Reader::new(&text, &mut errors, &mut trivia);
+            let mut n = 0;
+            segments::parse(&mut reader, segments::starts(&text), |_| {
+                n += 1;
+                assert!(n < 100, "a failing checker");
+            });
+        });
+        let _ = done.send(result.is_err());
+    });
+    let panicked = finished
+        .recv_timeout(std::time::Duration::from_secs(60))
+        .expect("the reading returned");
+    assert!(panicked);
+}
