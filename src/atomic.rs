@@ -81,6 +81,11 @@ mod tests {
         std::os::unix::fs::symlink(&victim, &path).unwrap();
         write_file::<io::Error>(&path, |w| w.write_all(b"image")).unwrap();
         assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
-        assert!(!std::fs::symlink_metadata(&path).unwrap().file_type().is_symlink());
+        assert!(
+            !std::fs::symlink_metadata(&path)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
     }
 }

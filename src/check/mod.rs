@@ -194,7 +194,12 @@ impl<'s> Checker<'s> {
         let unused = self.scope.finish();
         self.report_unused(unused);
         self.materials.resolve(&mut self.names, &mut self.report);
-        warnings::resolve_names(&mut self.names, &self.materials, &self.scope, &mut self.report);
+        warnings::resolve_names(
+            &mut self.names,
+            &self.materials,
+            &self.scope,
+            &mut self.report,
+        );
         for (name, span) in std::mem::take(&mut self.unused) {
             if !self.names.suggested.contains(name) {
                 self.report.report(CheckError::UnusedVariable {

@@ -109,7 +109,9 @@ impl<'s> Scope<'s> {
     /// the builtin constants.
     pub fn ever_bound(&self) -> impl Iterator<Item = (&'s str, Span)> + '_ {
         let constants = self.vars[..self.starts[0]].iter();
-        constants.map(|v| (v.name, v.span)).chain(self.ever_bound.iter().copied())
+        constants
+            .map(|v| (v.name, v.span))
+            .chain(self.ever_bound.iter().copied())
     }
 
     /// Opens a scope.

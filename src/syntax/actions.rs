@@ -305,10 +305,13 @@ impl<'s> Ctx<'s> {
     pub fn report(&mut self, error: ParseError<usize, Token<'s>, Infallible>) {
         let recent = self.recent.borrow();
         let block = parse_error::block_of(&error, &recent);
-        // Top-level errors are each in an item of their own; recovery already skips to the
-        // next item keyword there.
-        let repeat = block != u32::MAX && self.error_block == Some(block);
-        self.error_block = Some(block);
+        // An error outside any block leaves the rest of the item unreadable: what follows
+        // in it (a loop's body, its `}`) is the same mistake seen again.
+        let repeat = self.error_block == Some(u32::MAX)
+            || block != u32::MAX && self.error_block == Some(block);
+        if self.error_block != Some(u32::MAX) {
+            self.error_block = Some(block);
+        }
         if repeat {
             return;
         }

@@ -167,6 +167,11 @@ pub enum SyntaxError {
         /// The replacement characters.
         span: Span,
     },
+    /// `sphere { };` — one or more `;` where an item should begin.
+    StraySemicolon {
+        /// The run of `;`.
+        span: Span,
+    },
     /// `sphere { } }`
     UnmatchedBrace {
         /// The `}`.
@@ -256,6 +261,7 @@ impl SyntaxError {
             | SyntaxError::Stray { span, .. }
             | SyntaxError::InvalidUtf8 { span }
             | SyntaxError::UnmatchedBrace { span }
+            | SyntaxError::StraySemicolon { span }
             | SyntaxError::UnclosedBeforeItem { open: span, .. }
             | SyntaxError::UnclosedAtEnd { open: span, .. }
             | SyntaxError::MissingSemicolon { at: span, .. }
@@ -360,6 +366,11 @@ impl SyntaxError {
             SyntaxError::InvalidUtf8 { span } => Diag::error(Code::InvalidUtf8, "invalid UTF-8")
                 .with_label(*span, "these bytes are not valid UTF-8")
                 .with_help("scene files must be UTF-8 text"),
+            SyntaxError::StraySemicolon { span } => {
+                Diag::error(Code::UnexpectedToken, "stray `;`")
+                    .with_label(*span, "no item ends here")
+                    .with_help("only `let` items end with `;`; remove it")
+            }
             SyntaxError::UnmatchedBrace { span } => {
                 Diag::error(Code::UnmatchedBrace, "unmatched `}`")
                     .with_label(*span, "no `{` is open here")

@@ -25,7 +25,7 @@ pub use error::SyntaxError;
 pub use trivia::{Trivia, Trivium};
 
 use crate::syntax::actions::Ctx;
-use crate::syntax::ast::Item;
+use crate::syntax::ast::{Item, ItemKind};
 use crate::syntax::split::{ItemTokens, Recent, Splitter};
 
 lalrpop_util::lalrpop_mod!(
@@ -132,7 +132,17 @@ impl<'a, 's> Reader<'a, 's> {
         let mut ctx = Ctx::new(source, recent);
         if splitter.has_token() {
             match self.parser.parse(&mut ctx, ItemTokens(&mut splitter)) {
-                Ok(items) => items.into_iter().for_each(&mut *each),
+                // After an item that failed outside its blocks, the rest is what the parser
+                // recovered from its remains (a loop's body), not items of the file.
+                Ok(items) => {
+                    let mut ok = true;
+                    for item in items {
+                        if ok {
+                            ok = !matches!(item.kind, ItemKind::Error);
+                            each(item);
+                        }
+                    }
+                }
                 Err(error) => ctx.report(error),
             }
         }

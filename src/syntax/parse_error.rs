@@ -33,7 +33,8 @@ pub fn classify(error: Error<'_>, recent: &Recent<'_>, source_len: usize) -> Opt
             token: (start, token, end),
             expected,
         } => {
-            if token == Token::RBrace && start == end {
+            // A `}` or `;` the splitter supplied, and reported, for one that was missing.
+            if matches!(token, Token::RBrace | Token::Semi) && start == end {
                 return None;
             }
             Some(unexpected(
@@ -96,6 +97,9 @@ fn unexpected<'s>(
     let prev2 = before.next().copied();
     let has = |name: &str| expected.iter().any(|e| e.trim_matches('"') == name);
     let expects_value = has("Num") && has("(");
+    if found_token == Token::Semi && has("sphere") && has("let") {
+        return SyntaxError::StraySemicolon { span };
+    }
     let expected = if has(":") && matches!(prev, Some(Token::Ident(_) | Token::Material)) {
         let name = match prev {
             Some(Token::Ident(n)) => n,
@@ -110,8 +114,6 @@ fn unexpected<'s>(
         Expected::EqualsAfterLet { name: name.into() }
     } else if has(";") && !expects_value {
         Expected::SemicolonAfterLet
-    } else if has("in") {
-        Expected::InAfterLoopVariable
     } else if has("..") && !expects_value {
         Expected::RangeDots
     } else if has("{") && expected.len() <= 2 {
@@ -126,6 +128,18 @@ fn unexpected<'s>(
         Expected::NameAfter {
             keyword: prev.map(|p| describe(&p)).unwrap_or_default(),
         }
+    } else if has("in") && matches!((prev, prev2), (Some(Token::In), Some(Token::For))) {
+        // `for in 0..3`: the name is missing, not the `in`.
+        let at = recent.span_before(at).unwrap_or(span);
+        return SyntaxError::Unexpected {
+            expected: Expected::NameAfter {
+                keyword: "`for`".into(),
+            },
+            found: Found::Token("`in`".into()),
+            span: at,
+        };
+    } else if has("in") {
+        Expected::InAfterLoopVariable
     } else if expects_value && found_token == Token::Less {
         return SyntaxError::AngleVector { span };
     } else if expects_value {

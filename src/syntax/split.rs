@@ -58,6 +58,13 @@ impl<'s> Recent<'s> {
             .filter(move |((_, _, end), _)| *end <= offset)
             .map(|((_, t, _), _)| t)
     }
+
+    /// The span of the nearest token that ends at or before `offset`.
+    pub fn span_before(&self, offset: usize) -> Option<Span> {
+        self.newest_first()
+            .find(|((_, _, end), _)| *end <= offset)
+            .map(|((start, _, end), _)| Span::new(*start, *end))
+    }
 }
 
 /// How many tokens the splitter may read ahead: `material` needs to see whether `:` follows.
@@ -103,6 +110,8 @@ pub struct Splitter<'s> {
     first: Option<Token<'s>>,
     /// Whether the item has had a `;` at depth 0 (for `let`).
     ended: bool,
+    /// Whether the item has had an `=` at depth 0 (for `let`).
+    equals: bool,
     /// The item is over.
     over: bool,
     /// Open parentheses in the item.
@@ -135,6 +144,7 @@ impl<'s> Splitter<'s> {
             else_item: false,
             first: None,
             ended: false,
+            equals: false,
             over: false,
             parens: 0,
             minus_run: 0,
@@ -227,6 +237,19 @@ impl<'s> Splitter<'s> {
                     if kind.starts_item() && self.first.is_some() && !self.names_next() && item_if {
                         return self.cut_before(token);
                     }
+                    if kind == Token::Semi && self.first.is_none() {
+                        // A run of `;` before an item (`sphere { };`) is one mistake.
+                        self.pop();
+                        let mut end = end;
+                        while let Some((_, Token::Semi, next_end)) = self.peek(0) {
+                            self.pop();
+                            end = next_end;
+                        }
+                        self.errors.push(SyntaxError::StraySemicolon {
+                            span: Span::new(start, end),
+                        });
+                        continue;
+                    }
                     if kind == Token::RBrace {
                         self.pop();
                         self.errors.push(SyntaxError::UnmatchedBrace {
@@ -308,6 +331,7 @@ impl<'s> Splitter<'s> {
                     // `else { ... }`, or `else if`, whose `if` begins a header of its own.
                     self.begin_header(Braces::Items);
                 }
+                Token::Eq if self.open.is_empty() && self.parens == 0 => self.equals = true,
                 Token::Semi if self.open.is_empty() => {
                     self.ended = true;
                     self.over = true;
@@ -404,7 +428,7 @@ impl<'s> Splitter<'s> {
     /// The next item begins at `token`; end this one first.
     fn cut_before(&mut self, token: Spanned<'s>) -> Option<Spanned<'s>> {
         self.over = true;
-        if self.first == Some(Token::Let) && !self.ended {
+        if self.first == Some(Token::Let) && !self.ended && self.value_ended() {
             // `let x = 1` followed by an item: supply the `;` so the binding is kept.
             let at = self.last_end();
             self.errors.push(SyntaxError::MissingSemicolon {
@@ -415,6 +439,30 @@ impl<'s> Splitter<'s> {
         }
         self.recent.borrow_mut().next = Some(token);
         None
+    }
+
+    /// Whether the last token can end a `let`'s value, so that a `let` cut there lost only
+    /// its `;` (after `let x`, `let x =`, `1 +` or `(1, 2` more than that is missing, and the
+    /// parser says what).
+    fn value_ended(&self) -> bool {
+        self.equals
+            && self.parens == 0
+            && matches!(
+                self.last,
+                Some((
+                    _,
+                    Token::Number(_)
+                        | Token::Ident(_)
+                        | Token::Hex(_)
+                        | Token::True
+                        | Token::False
+                        | Token::Auto
+                        | Token::RParen
+                        | Token::RBracket
+                        | Token::RBrace,
+                    _
+                ))
+            )
     }
 
     /// A property block is still open where `token` begins a new item: close it (and any
@@ -444,7 +492,7 @@ impl<'s> Splitter<'s> {
     /// The input ended: close whatever is open.
     fn end_of_input(&mut self) -> Option<Spanned<'s>> {
         let at = self.source.len();
-        if self.first == Some(Token::Let) && !self.ended && !self.over {
+        if self.first == Some(Token::Let) && !self.ended && !self.over && self.value_ended() {
             self.ended = true;
             self.over = true;
             let end = self.last_end();
