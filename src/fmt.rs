@@ -232,7 +232,11 @@ impl<'t> Printer<'t> {
             ItemKind::If(i) => self.if_item(i, item.span),
             ItemKind::Error => {
                 // Not reached: files with syntax errors are not formatted.
-                self.token(&self.source[item.span.range()], start, item.span.end as usize);
+                self.token(
+                    &self.source[item.span.range()],
+                    start,
+                    item.span.end as usize,
+                );
             }
         }
     }
@@ -241,7 +245,11 @@ impl<'t> Printer<'t> {
         let start = span.start as usize;
         self.token("for", start, start + 3);
         self.space();
-        self.token(f.var.name, f.var.span.start as usize, f.var.span.end as usize);
+        self.token(
+            f.var.name,
+            f.var.span.start as usize,
+            f.var.span.end as usize,
+        );
         self.punct(" in ");
         match &f.over {
             Over::Range(a, b) => {
@@ -298,7 +306,10 @@ impl<'t> Printer<'t> {
         self.space();
         self.expr(&i.cond, 0);
         let open = self.find(i.cond.span.end as usize, end, Token::LBrace);
-        let after_then = i.then.last().map_or(open + 1, |item| item.span.end as usize);
+        let after_then = i
+            .then
+            .last()
+            .map_or(open + 1, |item| item.span.end as usize);
         let close = self.find(after_then, end, Token::RBrace);
         self.body(&i.then, open, close + 1);
         let Some(otherwise) = &i.otherwise else {
@@ -421,7 +432,11 @@ impl<'t> Printer<'t> {
             ExprKind::Tuple(items) => self.sequence("(", items, ")", e.span),
             ExprKind::List(items) => self.sequence("[", items, "]", e.span),
             ExprKind::Neg(inner) | ExprKind::Not(inner) => {
-                let op = if matches!(e.kind, ExprKind::Neg(_)) { "-" } else { "!" };
+                let op = if matches!(e.kind, ExprKind::Neg(_)) {
+                    "-"
+                } else {
+                    "!"
+                };
                 let at = self.first_token(e.span);
                 self.token(op, at, at + 1);
                 // `-(1)` stays a negation of a literal in parentheses: `-1` is one literal.

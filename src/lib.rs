@@ -10,6 +10,7 @@ pub mod check;
 pub mod cli;
 pub mod diag;
 pub mod emit;
+pub mod fmt;
 pub mod limits;
 pub mod lower;
 pub mod render;
@@ -62,9 +63,24 @@ pub struct Compiled {
 /// Runs the whole front end: lex, parse, check and lower, one top-level item at a time.
 pub fn compile(source: &Source, options: &CompileOptions) -> Compiled {
     let mut diagnostics = Diagnostics::with_cap(options.cap);
+    let bytes = source.text().len();
+    if bytes > limits::MAX_SOURCE_BYTES {
+        // Spans are 32-bit offsets; `Source::from_bytes` refuses such text, `Source::new` cannot.
+        let too_large = source::SourceError::TooLarge {
+            bytes: bytes as u64,
+        };
+        diagnostics.push(diag::Diag::error(
+            diag::Code::FileTooLarge,
+            too_large.to_string(),
+        ));
+        return Compiled {
+            scene: None,
+            diagnostics,
+        };
+    }
     let mut checker = Checker::new(options.limits, options.cap);
-    checker.expect_source_len(source.text().len());
-    let mut trivia = syntax::Trivia::default();
+    checker.expect_source_len(bytes);
+    let mut trivia = syntax::Trivia::discarding();
     syntax::parse_items(
         source.text(),
         &mut |error| diagnostics.syntax_with(|| error.diag()),

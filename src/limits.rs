@@ -44,5 +44,6 @@ pub const MAX_DIAGNOSTICS: usize = 50;
 /// Worker threads accepted by `--threads`.
 pub const MAX_THREADS: u64 = 1024;
 
-/// The largest ray queue capacity accepted by `--queue-capacity`.
-pub const MAX_QUEUE_CAPACITY: u64 = 1 << 24;
+/// The largest ray queue capacity accepted by `--queue-capacity`: 2^20 object rays and as many
+/// light rays, about 130 MiB per worker.
+pub const MAX_QUEUE_CAPACITY: usize = 1 << 20;

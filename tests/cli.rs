@@ -114,6 +114,41 @@ fn dump_scene_shows_what_loops_made() {
 }
 
 #[test]
+fn dump_scene_reads_back_to_the_same_bits_with_slanted_directions() {
+    // Directions normalised on the first read are kept as they are on the second, so the
+    // second dump is the first one byte for byte.
+    let src = "light spot { position: (0, 5, 0), direction: (1, -3, 0.5), cutoff: 30 }\n\
+               light directional { direction: (0.3, -1, 0.2) }\n\
+               camera { eye: (0, 1, -5), look_at: (0, 0, 0) }\n\
+               plane { normal: (1, 2, 3), offset: 0.7 }\n\
+               plane { normal: (0, 1e300, 1e300), point: (0, -1, 0) }";
+    let (status, out, err) = rayq(&["check", "--dump", "scene", "-"], src);
+    assert_eq!(status, 0, "{err}");
+    let (status, again, err) = rayq(&["check", "--dump", "scene", "-"], &out);
+    assert_eq!(status, 0, "{err}");
+    assert_eq!(again, out);
+    // (1, 2, 3) / √14 with offset 0.7 / √14; (0, 1, 1) / √2 through (0, -1, 0).
+    let n = 14f64.sqrt();
+    let planes: Vec<Vec<f64>> = out
+        .lines()
+        .filter(|l| l.starts_with("plane"))
+        .map(|l| {
+            l.split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-' || c == 'e'))
+                .filter_map(|w| w.parse().ok())
+                .collect()
+        })
+        .collect();
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let expected = [[1.0 / n, 2.0 / n, 3.0 / n, 0.7 / n], [0.0, h, h, -h]];
+    for (plane, expected) in planes.iter().zip(expected) {
+        for (got, want) in plane.iter().zip(expected) {
+            assert!((got - want).abs() < 1e-15, "{plane:?} vs {expected:?}");
+        }
+    }
+    assert_eq!(planes.len(), 2);
+}
+
+#[test]
 fn error_cap_says_how_many_more() {
     let src = "sphere { radius: -1, center: (0,0,0) }\n".repeat(60);
     let (status, _, err) = rayq(&["check", "--max-diagnostics", "5", "-"], &src);

@@ -196,7 +196,20 @@ fn value_or(at: Option<At>, keyword: Span) -> Span {
     at.map_or(keyword, |a| a.value)
 }
 
-/// Normalises a direction, or reports one too short or too long to normalise in f64.
+/// `|v|` as `(scale, rest)` with `|v| = scale · rest`: scaling by the largest component first
+/// keeps the squares from overflowing or underflowing (the hypot approach, as in
+/// Higham, *Accuracy and Stability of Numerical Algorithms*, §27.8).
+fn length_parts(v: DVec3) -> (f64, f64) {
+    let scale = v.abs().max_element();
+    if scale == 0.0 || !scale.is_finite() {
+        return (scale, 1.0);
+    }
+    (scale, (v / scale).length())
+}
+
+/// Normalises a direction, or reports one that has none (zero, or not finite). A vector
+/// already of unit length to within rounding is kept as written, so that normalising is
+/// idempotent and `--dump scene` reads back to the same bits.
 pub fn unit(
     v: DVec3,
     at: Option<At>,
@@ -204,14 +217,19 @@ pub fn unit(
     property: &'static str,
     report: &mut impl Sink,
 ) -> Option<DVec3> {
-    let length = v.length();
-    let unit = v / length;
-    if length.is_normal() && unit.is_finite() && unit != DVec3::ZERO {
-        return Some(unit);
+    let (scale, rest) = length_parts(v);
+    if scale > 0.0 && scale.is_finite() {
+        if (v.length_squared() - 1.0).abs() <= 16.0 * f64::EPSILON {
+            return Some(v);
+        }
+        let unit = (v / scale) / rest;
+        if unit.is_finite() {
+            return Some(unit);
+        }
     }
     report.problem(CheckError::CannotNormalise {
         property,
-        length,
+        length: scale * rest,
         span: value_or(at, keyword),
     });
     None
@@ -295,7 +313,10 @@ pub fn plane(b: &PlaneBlock, keyword: Span, report: &mut impl Sink) -> Option<(D
             return None;
         }
         // `normal · p = offset` with the normal as written.
-        (Some(offset), _, _, _) => offset / b.normal.length(),
+        (Some(offset), _, _, _) => {
+            let (scale, rest) = length_parts(b.normal);
+            offset / scale / rest
+        }
         (None, Some(point), _, _) => normal.dot(point),
         (None, None, _, _) => 0.0,
     };
@@ -364,4 +385,74 @@ pub fn light(
         specular,
     };
     Some((light, at))
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    struct Problems(Vec<CheckError>);
+
+    impl Sink for Problems {
+        fn problem(&mut self, problem: CheckError) {
+            self.0.push(problem);
+        }
+    }
+
+    fn normalise(v: DVec3) -> Option<DVec3> {
+        unit(
+            v,
+            None,
+            Span::default(),
+            "normal",
+            &mut Problems(Vec::new()),
+        )
+    }
+
+    #[test]
+    fn huge_and_tiny_vectors_have_directions() {
+        // (3, 4, 0) / 5 = (0.6, 0.8, 0), at any scale a float can hold.
+        for scale in [1e-320, 1e-300, 1.0, 1e300, f64::MAX / 4.0] {
+            let u = normalise(DVec3::new(3.0, 4.0, 0.0) * scale).unwrap();
+            assert!(
+                (u - DVec3::new(0.6, 0.8, 0.0)).abs().max_element() < 1e-15,
+                "{scale}: {u}"
+            );
+        }
+        let mut problems = Problems(Vec::new());
+        assert!(unit(DVec3::ZERO, None, Span::default(), "normal", &mut problems).is_none());
+        assert!(matches!(
+            problems.0[..],
+            [CheckError::CannotNormalise { length: 0.0, .. }]
+        ));
+    }
+
+    #[test]
+    fn a_huge_normal_keeps_its_plane() {
+        // `normal · p = offset` with normal (0, 1e300, 0) and offset 2e300 is y = 2.
+        let text = "plane { normal: (0, 1e300, 0), offset: 2e300 }\n\
+                    light point { position: (0, 5, 0) }\n\
+                    camera { eye: (0, 3, -5), look_at: (0, 0, 0) }";
+        let compiled = crate::compile(
+            &crate::source::Source::new("t.scene", text),
+            &crate::CompileOptions::default(),
+        );
+        let plane = &compiled.scene.expect("no errors").planes[0];
+        assert_eq!((plane.normal, plane.offset), (DVec3::Y, 2.0));
+    }
+
+    proptest! {
+        #[test]
+        fn normalising_twice_changes_nothing(
+            x in -1e6f64..1e6, y in -1e6f64..1e6, z in -1e6f64..1e6,
+        ) {
+            let v = DVec3::new(x, y, z);
+            prop_assume!(v != DVec3::ZERO);
+            let u = normalise(v).unwrap();
+            prop_assert!((u.length() - 1.0).abs() < 4.0 * f64::EPSILON);
+            prop_assert_eq!(normalise(u).unwrap(), u);
+        }
+    }
 }

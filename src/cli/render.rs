@@ -43,7 +43,7 @@ pub struct RenderArgs {
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS))]
     threads: Option<u64>,
     /// Capacity of each worker's ray queues. The image does not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_QUEUE_CAPACITY), default_value_t = crate::render::DEFAULT_QUEUE_CAPACITY as u64)]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_QUEUE_CAPACITY as u64), default_value_t = crate::render::DEFAULT_QUEUE_CAPACITY as u64)]
     queue_capacity: u64,
     /// Turn off local lighting (each hit shows its diffuse colour).
     #[arg(long)]

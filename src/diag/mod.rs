@@ -61,7 +61,7 @@ impl Diag {
         Diag {
             severity: Severity::Error,
             code,
-            message: message.into(),
+            message: shorten_quotes(message.into()),
             labels: Vec::new(),
             help: None,
             fix: None,
@@ -81,7 +81,7 @@ impl Diag {
         let primary = self.labels.is_empty();
         self.labels.push(Label {
             span,
-            text: text.into(),
+            text: shorten_quotes(text.into()),
             primary,
         });
         self
@@ -89,14 +89,14 @@ impl Diag {
 
     /// Adds a help line.
     pub fn with_help(mut self, help: impl Into<String>) -> Self {
-        self.help = Some(help.into());
+        self.help = Some(shorten_quotes(help.into()));
         self
     }
 
     /// Adds a help line if there is one.
     pub fn with_help_opt(mut self, help: Option<String>) -> Self {
-        if help.is_some() {
-            self.help = help;
+        if let Some(help) = help {
+            self.help = Some(shorten_quotes(help));
         }
         self
     }
@@ -266,6 +266,37 @@ impl Diagnostics {
     }
 }
 
+/// Most characters of source text quoted between backticks in a message, label or help:
+/// a 100-kilobyte name or number is shown by its start, so no input makes a message long.
+pub const MAX_QUOTED_CHARS: usize = 80;
+
+/// `text` with each backticked quotation longer than [`MAX_QUOTED_CHARS`] cut to its start
+/// and `…`.
+fn shorten_quotes(text: String) -> String {
+    let too_long =
+        text.split('`').skip(1).step_by(2).any(|quoted| {
+            quoted.len() > MAX_QUOTED_CHARS && quoted.chars().count() > MAX_QUOTED_CHARS
+        });
+    if !too_long {
+        return text;
+    }
+    let mut out = String::with_capacity(text.len().min(4 * MAX_QUOTED_CHARS));
+    for (i, part) in text.split('`').enumerate() {
+        if i > 0 {
+            out.push('`');
+        }
+        let quoted = i % 2 == 1;
+        match part.char_indices().nth(MAX_QUOTED_CHARS) {
+            Some((cut, _)) if quoted => {
+                out.push_str(&part[..cut]);
+                out.push('…');
+            }
+            _ => out.push_str(part),
+        }
+    }
+    out
+}
+
 /// "did you mean `radius`?" — the closest candidate by Jaro-Winkler similarity, if close enough.
 pub fn did_you_mean<'a>(
     name: &str,
@@ -291,6 +322,18 @@ pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_quotations_are_cut_at_a_character() {
+        let name = "é".repeat(100_000);
+        let diag = Diag::error(Code::UnknownVariable, format!("unknown variable `{name}`"))
+            .with_label(Span::new(0, 1), format!("`{name}` and `x`"));
+        let shown = format!("`{}…`", "é".repeat(MAX_QUOTED_CHARS));
+        assert_eq!(diag.message, format!("unknown variable {shown}"));
+        assert_eq!(diag.labels[0].text, format!("{shown} and `x`"));
+        let short = Diag::error(Code::UnknownVariable, "unknown variable `radius`");
+        assert_eq!(short.message, "unknown variable `radius`");
+    }
 
     #[test]
     fn codes_are_unique_and_namespaced() {

@@ -53,9 +53,9 @@ pub struct RenderOptions {
 /// or much larger queues render more slowly.
 pub const DEFAULT_QUEUE_CAPACITY: usize = 4096;
 
-/// The largest queue capacity used (2^20 rays, about 130 MiB per worker); larger requests are
-/// clamped so that a huge `--queue-capacity` cannot abort the allocation.
-pub const MAX_QUEUE_CAPACITY: usize = 1 << 20;
+/// The largest queue capacity used; larger requests (from the library, where nothing else
+/// bounds them) are clamped so that the allocation cannot abort.
+pub use crate::limits::MAX_QUEUE_CAPACITY;
 
 impl Default for RenderOptions {
     /// All cores, [`DEFAULT_QUEUE_CAPACITY`], a progress report every 2^18 rays per worker.

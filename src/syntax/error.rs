@@ -577,7 +577,11 @@ pub fn item_suggestion(name: &str) -> Option<&'static str> {
 fn stray(span: Span, text: &str) -> Diag {
     let chars: Vec<char> = text.chars().take(16).collect();
     let plain = |c: char| c.is_ascii_graphic();
-    let shown: String = chars.iter().filter(|c| !c.is_control()).collect();
+    // Invisible characters are shown by code point only.
+    let visible = |c: &char| {
+        !c.is_control() && !c.is_whitespace() && !matches!(lookalike(*c), Some((Meant::Nothing, _)))
+    };
+    let shown: String = chars.iter().filter(|c| visible(c)).collect();
     let points: Vec<String> = chars
         .iter()
         .filter(|c| !plain(**c))
@@ -596,13 +600,24 @@ fn stray(span: Span, text: &str) -> Diag {
     };
     let diag = Diag::error(Code::StrayCharacter, message)
         .with_label(span, "not part of the scene language");
-    if let Some((c, (ascii, name))) = chars.iter().find_map(|&c| lookalike(c).map(|l| (c, l))) {
-        let replacement: Option<String> =
-            text.chars().map(|c| lookalike(c).map(|(a, _)| a)).collect();
-        let help = format!(
-            "`{c}` is {name} (U+{:04X}), which looks like `{ascii}`: type `{ascii}` instead",
-            c as u32
-        );
+    if let Some((c, (meant, name))) = chars.iter().find_map(|&c| lookalike(c).map(|l| (c, l))) {
+        let replacement: Option<String> = text
+            .chars()
+            .map(|c| lookalike(c).map(|(meant, _)| meant.text()))
+            .collect();
+        let point = c as u32;
+        let help = match meant {
+            Meant::Char(ascii) => format!(
+                "`{c}` is {name} (U+{point:04X}), which looks like `{ascii}`: type `{ascii}` instead"
+            ),
+            Meant::Space => format!(
+                "this is {name} (U+{point:04X}), which looks like a space but is not one: type an \
+                 ordinary space instead"
+            ),
+            Meant::Nothing => {
+                format!("this is {name} (U+{point:04X}), which is invisible: delete it")
+            }
+        };
         let diag = diag.with_help(help);
         return match replacement {
             Some(text) => diag.with_fix(span, text),
@@ -617,60 +632,88 @@ fn stray(span: Span, text: &str) -> Diag {
     }
 }
 
-/// Characters that look like the ASCII one a scene needs, with their names: letters of other
-/// scripts that share a glyph with a Latin one (Unicode's confusables.txt lists these), and
-/// typographic forms that word processors substitute.
-fn lookalike(c: char) -> Option<(char, &'static str)> {
-    Some(match c {
-        'а' => ('a', "the Cyrillic letter a"),
-        'е' => ('e', "the Cyrillic letter ie"),
-        'о' => ('o', "the Cyrillic letter o"),
-        'р' => ('p', "the Cyrillic letter er"),
-        'с' => ('c', "the Cyrillic letter es"),
-        'у' => ('y', "the Cyrillic letter u"),
-        'х' => ('x', "the Cyrillic letter ha"),
-        'і' => ('i', "the Cyrillic letter i"),
-        'ј' => ('j', "the Cyrillic letter je"),
-        'ѕ' => ('s', "the Cyrillic letter dze"),
-        'А' => ('A', "the Cyrillic capital letter a"),
-        'В' => ('B', "the Cyrillic capital letter ve"),
-        'Е' => ('E', "the Cyrillic capital letter ie"),
-        'К' => ('K', "the Cyrillic capital letter ka"),
-        'М' => ('M', "the Cyrillic capital letter em"),
-        'Н' => ('H', "the Cyrillic capital letter en"),
-        'О' => ('O', "the Cyrillic capital letter o"),
-        'Р' => ('P', "the Cyrillic capital letter er"),
-        'С' => ('C', "the Cyrillic capital letter es"),
-        'Т' => ('T', "the Cyrillic capital letter te"),
-        'Х' => ('X', "the Cyrillic capital letter ha"),
-        'ο' => ('o', "the Greek letter omicron"),
-        'α' => ('a', "the Greek letter alpha"),
-        'ν' => ('v', "the Greek letter nu"),
-        'Α' => ('A', "the Greek capital letter alpha"),
-        'Β' => ('B', "the Greek capital letter beta"),
-        'Ε' => ('E', "the Greek capital letter epsilon"),
-        'Κ' => ('K', "the Greek capital letter kappa"),
-        'Μ' => ('M', "the Greek capital letter mu"),
-        'Ν' => ('N', "the Greek capital letter nu"),
-        'Ο' => ('O', "the Greek capital letter omicron"),
-        'Τ' => ('T', "the Greek capital letter tau"),
-        'Χ' => ('X', "the Greek capital letter chi"),
-        '−' => ('-', "the minus sign"),
-        '–' => ('-', "an en dash"),
-        '—' => ('-', "an em dash"),
-        '×' => ('*', "the multiplication sign"),
-        '÷' => ('/', "the division sign"),
-        '\u{00A0}' => (' ', "a no-break space"),
-        '\u{2009}' => (' ', "a thin space"),
-        '\u{3000}' => (' ', "an ideographic space"),
-        '（' => ('(', "a fullwidth parenthesis"),
-        '）' => (')', "a fullwidth parenthesis"),
-        '，' => (',', "a fullwidth comma"),
-        '：' => (':', "a fullwidth colon"),
-        '；' => (';', "a fullwidth semicolon"),
-        '＝' => ('=', "a fullwidth equals sign"),
-        _ => return None,
-    })
+/// What a lookalike character was meant to be.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Meant {
+    /// An ASCII character it looks like.
+    Char(char),
+    /// An ordinary space.
+    Space,
+    /// Nothing: an invisible character.
+    Nothing,
+}
+
+impl Meant {
+    fn text(self) -> String {
+        match self {
+            Meant::Char(c) => c.to_string(),
+            Meant::Space => " ".to_string(),
+            Meant::Nothing => String::new(),
+        }
+    }
+}
+
+/// Characters that look like what a scene needs, with their names: letters of other scripts
+/// that share a glyph with a Latin one (Unicode's confusables.txt lists these), typographic
+/// forms that word processors substitute, fullwidth forms that input methods type, spaces that
+/// are not U+0020, and invisible characters that copying from the web brings along.
+fn lookalike(c: char) -> Option<(Meant, &'static str)> {
+    let char = |ascii, name| Some((Meant::Char(ascii), name));
+    match c {
+        'а' => char('a', "the Cyrillic letter a"),
+        'е' => char('e', "the Cyrillic letter ie"),
+        'о' => char('o', "the Cyrillic letter o"),
+        'р' => char('p', "the Cyrillic letter er"),
+        'с' => char('c', "the Cyrillic letter es"),
+        'у' => char('y', "the Cyrillic letter u"),
+        'х' => char('x', "the Cyrillic letter ha"),
+        'і' => char('i', "the Cyrillic letter i"),
+        'ј' => char('j', "the Cyrillic letter je"),
+        'ѕ' => char('s', "the Cyrillic letter dze"),
+        'А' => char('A', "the Cyrillic capital letter a"),
+        'В' => char('B', "the Cyrillic capital letter ve"),
+        'Е' => char('E', "the Cyrillic capital letter ie"),
+        'К' => char('K', "the Cyrillic capital letter ka"),
+        'М' => char('M', "the Cyrillic capital letter em"),
+        'Н' => char('H', "the Cyrillic capital letter en"),
+        'О' => char('O', "the Cyrillic capital letter o"),
+        'Р' => char('P', "the Cyrillic capital letter er"),
+        'С' => char('C', "the Cyrillic capital letter es"),
+        'Т' => char('T', "the Cyrillic capital letter te"),
+        'Х' => char('X', "the Cyrillic capital letter ha"),
+        'ο' => char('o', "the Greek letter omicron"),
+        'α' => char('a', "the Greek letter alpha"),
+        'ν' => char('v', "the Greek letter nu"),
+        'Α' => char('A', "the Greek capital letter alpha"),
+        'Β' => char('B', "the Greek capital letter beta"),
+        'Ε' => char('E', "the Greek capital letter epsilon"),
+        'Κ' => char('K', "the Greek capital letter kappa"),
+        'Μ' => char('M', "the Greek capital letter mu"),
+        'Ν' => char('N', "the Greek capital letter nu"),
+        'Ο' => char('O', "the Greek capital letter omicron"),
+        'Τ' => char('T', "the Greek capital letter tau"),
+        'Χ' => char('X', "the Greek capital letter chi"),
+        '−' => char('-', "the minus sign"),
+        '‐' | '‑' => char('-', "a hyphen"),
+        '–' => char('-', "an en dash"),
+        '—' => char('-', "an em dash"),
+        '×' => char('*', "the multiplication sign"),
+        '∗' => char('*', "the asterisk operator"),
+        '÷' => char('/', "the division sign"),
+        '∕' => char('/', "the division slash"),
+        // U+FF01..U+FF5E are U+0021..U+007E in fullwidth form.
+        '\u{FF01}'..='\u{FF5E}' => {
+            char::from_u32(c as u32 - 0xFEE0).and_then(|ascii| char(ascii, "a fullwidth form"))
+        }
+        '\u{00A0}' | '\u{202F}' => Some((Meant::Space, "a no-break space")),
+        '\u{2000}'..='\u{200A}' | '\u{205F}' => Some((Meant::Space, "a typographic space")),
+        '\u{3000}' => Some((Meant::Space, "an ideographic space")),
+        '\u{200B}' => Some((Meant::Nothing, "a zero-width space")),
+        '\u{200C}' | '\u{200D}' => Some((Meant::Nothing, "a zero-width joiner")),
+        '\u{2060}' => Some((Meant::Nothing, "a word joiner")),
+        '\u{00AD}' => Some((Meant::Nothing, "a soft hyphen")),
+        _ => None,
+    }
 }
 
 #[cfg(test)]
@@ -706,5 +749,46 @@ mod tests {
             Some("`а` is the Cyrillic letter a (U+0430), which looks like `a`: type `a` instead")
         );
         assert_eq!(d.fix.map(|f| f.text), Some("a".to_string()));
+    }
+
+    fn stray_diag(text: &str) -> Diag {
+        SyntaxError::Stray {
+            span: Span::new(0, text.len()),
+            text: text.into(),
+        }
+        .diag()
+    }
+
+    #[test]
+    fn fullwidth_forms_map_to_ascii() {
+        // U+FF0B is `+` + 0xFEE0.
+        let d = stray_diag("＋");
+        assert_eq!(d.fix.map(|f| f.text), Some("+".to_string()));
+        assert!(d.help.unwrap().contains("fullwidth form (U+FF0B)"));
+        assert_eq!(
+            stray_diag("（１").fix.map(|f| f.text),
+            Some("(1".to_string())
+        );
+    }
+
+    #[test]
+    fn spaces_and_invisibles_are_named_not_shown() {
+        let d = stray_diag("\u{a0}");
+        assert_eq!(d.message, "stray character U+00A0");
+        assert_eq!(
+            d.help.as_deref(),
+            Some(
+                "this is a no-break space (U+00A0), which looks like a space but is not one: \
+                 type an ordinary space instead"
+            )
+        );
+        assert_eq!(d.fix.map(|f| f.text), Some(" ".to_string()));
+        let d = stray_diag("\u{200b}");
+        assert_eq!(d.message, "stray character U+200B");
+        assert_eq!(
+            d.help.as_deref(),
+            Some("this is a zero-width space (U+200B), which is invisible: delete it")
+        );
+        assert_eq!(d.fix.map(|f| f.text), Some(String::new()));
     }
 }

@@ -129,6 +129,9 @@ impl<'a, 's> Reader<'a, 's> {
         let source = self.source;
         let recent = Rc::new(RefCell::new(Recent::default()));
         let mut splitter = Splitter::new(source, at, recent.clone());
+        if self.trivia.is_discarding() {
+            splitter.lexer().trivia = Trivia::discarding();
+        }
         let mut ctx = Ctx::new(source, recent);
         if splitter.has_token() {
             match self.parser.parse(&mut ctx, ItemTokens(&mut splitter)) {

@@ -25,12 +25,30 @@ impl Trivium {
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Trivia {
     items: Vec<Trivium>,
+    /// Whether pieces are dropped rather than kept: the compiler has no use for them, and a
+    /// file of short comments would otherwise cost several times its size.
+    discard: bool,
 }
 
 impl Trivia {
+    /// A table that keeps nothing.
+    pub fn discarding() -> Self {
+        Trivia {
+            items: Vec::new(),
+            discard: true,
+        }
+    }
+
+    /// Whether this table keeps nothing.
+    pub fn is_discarding(&self) -> bool {
+        self.discard
+    }
+
     /// Adds a piece (they arrive in source order).
     pub fn push(&mut self, trivium: Trivium) {
-        self.items.push(trivium);
+        if !self.discard {
+            self.items.push(trivium);
+        }
     }
 
     /// Every piece, in source order.
