@@ -33,7 +33,7 @@ pub fn format_parsed(source: &str, parsed: &Parsed<'_>) -> String {
     p.items(&parsed.items, None);
     p.flush_trivia(source.len(), true);
     let mut out = p.out;
-    while out.ends_with('\n') {
+    while out.ends_with(['\n', ' ']) {
         out.pop();
     }
     if !out.is_empty() {
@@ -92,6 +92,10 @@ impl<'t> Printer<'t> {
             self.broke = true;
         }
         if !self.at_line_start() {
+            // The space written after a block comment, say, does not end a line.
+            while self.out.ends_with(' ') {
+                self.out.pop();
+            }
             self.out.push('\n');
         }
         self.break_pending = false;
@@ -223,8 +227,10 @@ impl<'t> Printer<'t> {
                 self.space();
                 self.token(name.name, name.span.start as usize, name.span.end as usize);
                 self.punct(" = ");
+                self.indent += 1;
                 self.expr(value, 0);
                 self.flush_trivia(item.span.end as usize - 1, false);
+                self.indent -= 1;
                 self.punct(";");
                 self.last_end = item.span.end as usize;
             }
@@ -508,6 +514,8 @@ impl<'t> Printer<'t> {
     fn sequence(&mut self, open: &str, items: &[Expr<'_>], close: &str, span: Span) {
         let at = self.first_token(span).max(span.start as usize);
         self.token(open, at, at + 1);
+        // A line comment inside breaks the line: what follows is indented one level deeper.
+        self.indent += 1;
         for (i, item) in items.iter().enumerate() {
             if i > 0 {
                 self.punct(",");
@@ -516,6 +524,7 @@ impl<'t> Printer<'t> {
             self.expr(item, 0);
         }
         self.flush_trivia(span.end as usize, false);
+        self.indent -= 1;
         self.punct(close);
     }
 

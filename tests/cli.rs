@@ -323,3 +323,100 @@ fn render_usage_errors_exit_2() {
     assert_eq!(status, 2);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The names in a folder, sorted: what a command left there.
+fn names_in(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+const UNFORMATTED: &str = "sphere{center:(0,1 ,2),radius:1}// ball\n\n\n\nlet  x=1;\n";
+const FORMATTED: &str = "sphere { center: (0, 1, 2), radius: 1 } // ball\n\nlet x = 1;\n";
+
+#[test]
+fn fmt_rewrites_in_place_and_leaves_formatted_files_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let messy = dir.path().join("messy.scene");
+    let tidy = dir.path().join("sub").join("tidy.scene");
+    std::fs::create_dir(dir.path().join("sub")).unwrap();
+    std::fs::write(&messy, UNFORMATTED).unwrap();
+    std::fs::write(&tidy, FORMATTED).unwrap();
+    let old = std::time::SystemTime::UNIX_EPOCH + std::time::Duration::from_secs(1_000_000);
+    std::fs::File::options()
+        .write(true)
+        .open(&tidy)
+        .unwrap()
+        .set_modified(old)
+        .unwrap();
+    // A folder means every `.scene` file under it.
+    let (status, out, err) = rayq(&["fmt", dir.path().to_str().unwrap()], "");
+    assert_eq!((status, out.as_str(), err.as_str()), (0, "", ""));
+    assert_eq!(std::fs::read_to_string(&messy).unwrap(), FORMATTED);
+    assert_eq!(std::fs::metadata(&tidy).unwrap().modified().unwrap(), old);
+    assert_eq!(names_in(dir.path()), ["messy.scene", "sub"]);
+}
+
+#[test]
+fn fmt_check_prints_a_diff_and_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let messy = dir.path().join("messy.scene");
+    std::fs::write(&messy, UNFORMATTED).unwrap();
+    let path = messy.to_str().unwrap();
+    let (status, out, _) = rayq(&["fmt", "--check", path], "");
+    assert_eq!(status, 1);
+    assert_eq!(std::fs::read_to_string(&messy).unwrap(), UNFORMATTED);
+    let expected = format!(
+        "--- {path}\n+++ {path} (formatted)\n@@ -1,5 +1,3 @@\n\
+         -sphere{{center:(0,1 ,2),radius:1}}// ball\n\
+         +sphere {{ center: (0, 1, 2), radius: 1 }} // ball\n \n\
+         -\n-\n\
+         -let  x=1;\n\
+         +let x = 1;\n"
+    );
+    assert_eq!(out, expected);
+    std::fs::write(&messy, FORMATTED).unwrap();
+    assert_eq!(
+        rayq(&["fmt", "--check", path], ""),
+        (0, String::new(), String::new())
+    );
+}
+
+#[test]
+fn fmt_reads_standard_input_and_writes_standard_output() {
+    assert_eq!(
+        rayq(&["fmt", "-"], UNFORMATTED),
+        (0, FORMATTED.to_string(), String::new())
+    );
+}
+
+#[test]
+fn fmt_refuses_files_with_syntax_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let broken = dir.path().join("broken.scene");
+    let text = "sphere { center: (0, 0, 0), radius: }\nlet  x=1;\n";
+    std::fs::write(&broken, text).unwrap();
+    let (status, out, err) = rayq(&["fmt", broken.to_str().unwrap()], "");
+    assert_eq!((status, out.as_str()), (1, ""));
+    assert!(err.contains("rayq::parse::"), "{err}");
+    assert!(err.contains("1:37"), "{err}");
+    assert!(
+        err.ends_with("broken.scene: not formatted: it has syntax errors\n"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&broken).unwrap(), text);
+    assert_eq!(names_in(dir.path()), ["broken.scene"]);
+    // Missing files are I/O errors, and one bad file does not stop the others.
+    let tidy = dir.path().join("tidy.scene");
+    std::fs::write(&tidy, UNFORMATTED).unwrap();
+    let missing = dir.path().join("missing.scene");
+    let (status, _, err) = rayq(
+        &["fmt", missing.to_str().unwrap(), tidy.to_str().unwrap()],
+        "",
+    );
+    assert_eq!(status, 2, "{err}");
+    assert_eq!(std::fs::read_to_string(&tidy).unwrap(), FORMATTED);
+}

@@ -4,6 +4,7 @@ mod check;
 mod cli;
 mod comments;
 mod docs;
+mod fmt;
 mod hard;
 mod language;
 mod numerics;

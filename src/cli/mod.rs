@@ -2,6 +2,7 @@
 //! Everything runs against injected streams, so tests drive it without a process.
 
 mod check;
+mod fmt;
 mod render;
 #[cfg(feature = "viewer")]
 mod view;
@@ -36,6 +37,8 @@ enum Command {
     Check(CheckArgs),
     /// Render a scene to an image file.
     Render(render::RenderArgs),
+    /// Rewrite scene files in the canonical layout, keeping every comment.
+    Fmt(FmtArgs),
     /// Open a window that renders a scene as it changes on disk.
     #[cfg(feature = "viewer")]
     View(ViewArgs),
@@ -55,6 +58,18 @@ pub struct CheckArgs {
     dump: Option<Dump>,
     #[command(flatten)]
     front: FrontArgs,
+}
+
+/// `rayq fmt`
+#[derive(clap::Args, Debug)]
+pub struct FmtArgs {
+    /// Scene files to format in place; a folder means every `.scene` file under it; `-` reads
+    /// standard input and writes standard output.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Change nothing: print a unified diff of what would change, and exit 1 if anything would.
+    #[arg(long)]
+    check: bool,
 }
 
 /// `rayq view`
@@ -167,6 +182,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io<'_>) -> u8 {
     };
     match args.command {
         Command::Check(args) => check::run(&args, io),
+        Command::Fmt(args) => fmt::run(&args, io),
         Command::Render(args) => {
             let terminal = io.terminal;
             render::run(&args, io, terminal)
