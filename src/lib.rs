@@ -13,6 +13,7 @@ pub mod emit;
 pub mod fmt;
 pub mod limits;
 pub mod lower;
+pub mod lsp;
 pub mod render;
 pub mod scene;
 pub mod source;

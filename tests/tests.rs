@@ -7,6 +7,7 @@ mod docs;
 mod fmt;
 mod hard;
 mod language;
+mod lsp;
 mod numerics;
 mod parse;
 mod render;

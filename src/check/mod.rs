@@ -18,7 +18,7 @@ pub mod scope;
 pub mod value;
 mod warnings;
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 use glam::DVec3;
 
@@ -144,6 +144,22 @@ pub struct Checker<'s> {
     /// a variable offered as the fix for a misspelt name was meant and so is not unused.
     unused: Vec<(&'s str, Span)>,
     unused_seen: HashSet<Span>,
+    /// The values each binding took, by the span of its name, when asked for
+    /// ([`Checker::observe_bindings`]).
+    observed: Option<HashMap<Span, Observed>>,
+}
+
+/// The values one `let` or loop variable took while the file was checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Observed {
+    /// The first value.
+    pub first: Value,
+    /// The last value.
+    pub last: Value,
+    /// How many times it was bound (once for a top-level `let`).
+    pub count: u64,
+    /// Whether every value was the first.
+    pub constant: bool,
 }
 
 impl<'s> Checker<'s> {
@@ -168,7 +184,18 @@ impl<'s> Checker<'s> {
             source_len: 0,
             unused: Vec::new(),
             unused_seen: HashSet::new(),
+            observed: None,
         }
+    }
+
+    /// Records the values every binding takes from now on (for the language server's hover).
+    pub fn observe_bindings(&mut self) {
+        self.observed.get_or_insert_with(HashMap::default);
+    }
+
+    /// The values recorded since [`Checker::observe_bindings`], by the span of each name.
+    pub fn take_observed(&mut self) -> HashMap<Span, Observed> {
+        self.observed.take().unwrap_or_default()
     }
 
     /// Tells the checker how long the source is, so that it can size its output well
@@ -242,6 +269,21 @@ impl<'s> Checker<'s> {
     }
 
     fn bind(&mut self, name: Ident<'s>, value: Option<Value>, is_loop: bool) {
+        if let (Some(observed), Some(value)) = (&mut self.observed, &value) {
+            observed
+                .entry(name.span)
+                .and_modify(|o| {
+                    o.count += 1;
+                    o.constant &= o.first == *value;
+                    o.last = value.clone();
+                })
+                .or_insert_with(|| Observed {
+                    first: value.clone(),
+                    last: value.clone(),
+                    count: 1,
+                    constant: true,
+                });
+        }
         if let Err(earlier) = self.scope.bind(name, value, is_loop) {
             self.report.report(CheckError::DuplicateVariable {
                 name: name.name.to_string(),

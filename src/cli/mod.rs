@@ -39,6 +39,8 @@ enum Command {
     Render(render::RenderArgs),
     /// Rewrite scene files in the canonical layout, keeping every comment.
     Fmt(FmtArgs),
+    /// Run the language server on standard input and output (for editors).
+    Lsp,
     /// Open a window that renders a scene as it changes on disk.
     #[cfg(feature = "viewer")]
     View(ViewArgs),
@@ -183,6 +185,13 @@ pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io<'_>) -> u8 {
     match args.command {
         Command::Check(args) => check::run(&args, io),
         Command::Fmt(args) => fmt::run(&args, io),
+        Command::Lsp => match crate::lsp::run_stdio() {
+            Ok(()) => EXIT_OK,
+            Err(e) => {
+                io_error(io, &format!("language server: {e}"));
+                EXIT_USAGE
+            }
+        },
         Command::Render(args) => {
             let terminal = io.terminal;
             render::run(&args, io, terminal)
