@@ -12,6 +12,10 @@ pub const MAX_OBJECTS: u64 = 10_000_000;
 /// are bounded too); `--max-objects` sets it with the object limit.
 pub const MAX_ITERATIONS: u64 = MAX_OBJECTS;
 
+/// Most lights in a scene (every light is shaded at every hit, so a scene with more would not
+/// render in any useful time); `--max-lights` raises it.
+pub const MAX_LIGHTS: u64 = 100_000;
+
 /// The largest image width or height. 16384² pixels of f32 RGB is already 3 GiB.
 pub const MAX_DIMENSION: u32 = 16384;
 

@@ -178,12 +178,17 @@ fn a_50_megabyte_file_of_garbage_is_reported_and_capped() {
 
 #[test]
 fn a_50_megabyte_valid_file_checks() {
-    let line = "sphere { center: (1.5, 2.5, 3.5), radius: 0.5 }\n";
     let mut text = String::from(
         "light point { position: (0, 10, 0) }\ncamera { eye: (0, 0, -9), look_at: (0, 0, 0) }\n",
     );
+    let mut n = 0;
     while text.len() < 50_000_000 {
-        text.push_str(line);
+        // Each sphere unlike the one before it (a copy would be dropped, and warned).
+        n += 1;
+        text.push_str(&format!(
+            "sphere {{ center: (1.5, 2.5, {}), radius: 0.5 }}\n",
+            n % 1000
+        ));
     }
     let source = Source::new("big.scene", text);
     let compiled = compile(&source, &CompileOptions::default());
@@ -203,6 +208,7 @@ fn huge_loops_are_refused_without_running() {
         limits: rayq::check::Limits {
             max_objects: 50_000,
             max_iterations: 1_000_000,
+            ..rayq::check::Limits::default()
         },
         ..CompileOptions::default()
     };
@@ -217,5 +223,38 @@ fn huge_loops_are_refused_without_running() {
             .diagnostics
             .iter()
             .any(|d| d.code == rayq::diag::Code::TooManyObjects)
+    );
+}
+
+/// A loop body that failed once is not run again: its error is reported once, with the
+/// iteration that failed, and the other ten million iterations cost nothing.
+#[test]
+fn a_failed_loop_body_runs_once() {
+    let text = "for i in 0..9999999 { let _a = flor(i); }\nfor j in 0..5 { let _b = 1 / (j - 3); }";
+    let mut checker = rayq::check::Checker::new(Default::default(), 50);
+    checker.observe_bindings();
+    let parsed = rayq::syntax::parse(text);
+    for item in &parsed.items {
+        checker.check_item(item);
+    }
+    let observed = checker.take_observed();
+    let count = |name: &str| {
+        let at = text.find(&format!("for {name}")).unwrap() + 4;
+        observed
+            .iter()
+            .find(|(span, _)| span.start as usize == at)
+            .map(|(_, o)| o.count)
+    };
+    // `i` was bound once; `j` ran 0, 1, 2 and failed at 3.
+    assert_eq!(count("i"), Some(1));
+    assert_eq!(count("j"), Some(4));
+    let (_, diags) = checker.finish(false);
+    let codes: Vec<_> = diags.iter().map(|d| d.code.as_str()).collect();
+    assert_eq!(
+        codes,
+        [
+            "rayq::check::unknown_function",
+            "rayq::check::division_by_zero"
+        ]
     );
 }

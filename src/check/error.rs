@@ -456,6 +456,13 @@ pub enum CheckError {
         /// The limit.
         limit: u64,
     },
+    /// One light too many.
+    LightOverLimit {
+        /// The light.
+        span: Span,
+        /// The limit.
+        limit: u64,
+    },
     /// A material no object uses (warning).
     UnusedMaterial {
         /// The name.
@@ -488,6 +495,15 @@ pub enum CheckError {
         reflectivity: Span,
         /// The transparency (or the keyword).
         transparency: Span,
+    },
+    /// Spheres or planes that repeat the one written just before them (warning).
+    DuplicateObjects {
+        /// `sphere` or `plane`.
+        what: &'static str,
+        /// The first copy.
+        span: Span,
+        /// How many copies.
+        count: u64,
     },
     /// A light inside an opaque sphere (warning).
     LightInsideObject {
@@ -565,11 +581,13 @@ impl CheckError {
             CheckError::LoopOverLimit { .. }
             | CheckError::ObjectOverLimit { .. }
             | CheckError::ListOverLimit { .. } => Code::TooManyObjects,
+            CheckError::LightOverLimit { .. } => Code::TooManyLights,
             CheckError::UnusedMaterial { .. } => Code::UnusedMaterial,
             CheckError::UnusedVariable { .. } => Code::UnusedVariable,
             CheckError::NoLights { .. } => Code::NoLights,
             CheckError::NoCamera { .. } => Code::NoCamera,
             CheckError::EnergyGain { .. } => Code::EnergyGain,
+            CheckError::DuplicateObjects { .. } => Code::DuplicateObjects,
             CheckError::LightInsideObject { .. } => Code::LightInsideObject,
             CheckError::EyeInsideObject { .. } => Code::EyeInsideObject,
             CheckError::EmptyRange { .. } => Code::EmptyRange,
@@ -624,11 +642,13 @@ impl CheckError {
             | CheckError::BoundNotInteger { span, .. }
             | CheckError::LoopOverLimit { span, .. }
             | CheckError::ObjectOverLimit { span, .. }
+            | CheckError::LightOverLimit { span, .. }
             | CheckError::UnusedMaterial { span, .. }
             | CheckError::UnusedVariable { span, .. }
             | CheckError::NoLights { span }
             | CheckError::NoCamera { span }
             | CheckError::LightInsideObject { span, .. }
+            | CheckError::DuplicateObjects { span, .. }
             | CheckError::EyeInsideObject { span, .. }
             | CheckError::EmptyRange { span, .. } => *span,
         }
@@ -646,6 +666,7 @@ impl CheckError {
                 | CheckError::LightInsideObject { .. }
                 | CheckError::EyeInsideObject { .. }
                 | CheckError::EmptyRange { .. }
+                | CheckError::DuplicateObjects { .. }
         )
     }
 
@@ -656,6 +677,7 @@ impl CheckError {
             CheckError::MisplacedItem { .. }
                 | CheckError::LoopOverLimit { .. }
                 | CheckError::ObjectOverLimit { .. }
+                | CheckError::LightOverLimit { .. }
                 | CheckError::ListOverLimit { .. }
         )
     }
@@ -1274,6 +1296,27 @@ impl CheckError {
                 error(format!("the scene has more than {limit} objects"))
                     .with_label(*span, "one too many")
                     .with_help("raise the limit with `--max-objects`")
+            }
+            CheckError::DuplicateObjects { what, span, count } => {
+                let copies = if *count == 1 {
+                    format!("a {what} is an exact copy")
+                } else {
+                    format!("{count} {what}s are exact copies")
+                };
+                error(format!("{copies} of the {what} written just before"))
+                    .with_label(*span, "the first copy")
+                    .with_help(format!(
+                        "each copy is drawn once; a loop that does not use its variable repeats \
+                         the same {what}"
+                    ))
+            }
+            CheckError::LightOverLimit { span, limit } => {
+                error(format!("the scene has more than {limit} lights"))
+                    .with_label(*span, "one too many")
+                    .with_help(
+                        "every light is shaded at every hit; merge lights, or raise the limit \
+                         with `--max-lights`",
+                    )
             }
             CheckError::UnusedMaterial { name, span } => {
                 error(format!("material `{name}` is never used"))

@@ -323,6 +323,10 @@ impl<'s> Evaluator<'_, 's> {
             });
             return;
         }
+        // Once per place: the iteration note is worded only for the first.
+        if self.names.noted_not_a_value(span) {
+            return;
+        }
         let note = self.report.note();
         self.names.not_a_value(NotAValue { id, span, note });
     }

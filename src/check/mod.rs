@@ -12,6 +12,7 @@ pub mod block;
 pub mod error;
 pub mod eval;
 pub mod materials;
+mod points;
 pub mod report;
 pub mod schema;
 pub mod scope;
@@ -30,7 +31,7 @@ use crate::check::schema::{LIGHT_SLOTS, MaterialValue, PlaneBlock, RenderBlock, 
 use crate::check::scope::{NameInfo, Names, Scope};
 use crate::check::value::Value;
 use crate::diag::{Diagnostics, closest};
-use crate::limits::{MAX_ITERATIONS, MAX_OBJECTS};
+use crate::limits::{MAX_ITERATIONS, MAX_LIGHTS, MAX_OBJECTS};
 use crate::scene::{Camera, Light, RenderSettings};
 use crate::source::Span;
 use crate::syntax::ast::{Block, BlockKind, Expr, For, Ident, If, Item, ItemKind, Over};
@@ -44,6 +45,8 @@ pub struct Limits {
     /// Loop iterations and list elements, in all (so that loops generating nothing are
     /// bounded too).
     pub max_iterations: u64,
+    /// Lights, in all.
+    pub max_lights: u64,
 }
 
 impl Default for Limits {
@@ -51,6 +54,7 @@ impl Default for Limits {
         Limits {
             max_objects: MAX_OBJECTS,
             max_iterations: MAX_ITERATIONS,
+            max_lights: MAX_LIGHTS,
         }
     }
 }
@@ -134,6 +138,7 @@ pub struct Checker<'s> {
     budget: Budget,
     objects: u64,
     max_objects: u64,
+    max_lights: u64,
     first_item: Option<Span>,
     render_span: Option<Span>,
     /// A `light` was written, even if it had errors (so "no lights" stays quiet).
@@ -144,6 +149,8 @@ pub struct Checker<'s> {
     /// a variable offered as the fix for a misspelt name was meant and so is not unused.
     unused: Vec<(&'s str, Span)>,
     unused_seen: HashSet<Span>,
+    /// Spheres and planes that repeated the one before them: how many, and the first copy.
+    copies: [(u64, Option<Span>); 2],
     /// The values each binding took, by the span of its name, when asked for
     /// ([`Checker::observe_bindings`]).
     observed: Option<HashMap<Span, Observed>>,
@@ -178,6 +185,7 @@ impl<'s> Checker<'s> {
             },
             objects: 0,
             max_objects: limits.max_objects,
+            max_lights: limits.max_lights,
             first_item: None,
             render_span: None,
             saw_light: false,
@@ -185,6 +193,7 @@ impl<'s> Checker<'s> {
             unused: Vec::new(),
             unused_seen: HashSet::new(),
             observed: None,
+            copies: [(0, None); 2],
         }
     }
 
@@ -238,6 +247,12 @@ impl<'s> Checker<'s> {
         self.out.materials = std::mem::take(&mut self.materials.named);
         self.out.anonymous = std::mem::take(&mut self.materials.anonymous);
         self.out.names = std::mem::take(&mut self.names.infos);
+        for (what, (count, first)) in ["sphere", "plane"].into_iter().zip(self.copies) {
+            if let Some(span) = first {
+                self.report
+                    .report(CheckError::DuplicateObjects { what, span, count });
+            }
+        }
         if !had_syntax_errors && !self.budget.exhausted {
             warnings::scene(
                 &self.out,
@@ -449,6 +464,7 @@ impl<'s> Checker<'s> {
                 return;
             }
             self.budget.iterations = self.budget.iterations.saturating_sub(1);
+            let failures = self.report.failures;
             self.scope.push();
             self.bind(f.var, Some(value.clone()), true);
             self.report.loops.push((f.var.name, value));
@@ -456,6 +472,11 @@ impl<'s> Checker<'s> {
             self.report.loops.pop();
             let unused = self.scope.pop();
             self.report_unused(unused);
+            // A body that failed once is not run again: its errors are reported (with the
+            // iteration that failed), and running on would only cost time.
+            if self.report.failures > failures {
+                return;
+            }
             if self.objects > self.max_objects {
                 let what = "generate more objects than allowed".to_string();
                 self.limit_hit(header, what, self.max_objects);
@@ -637,6 +658,16 @@ impl<'s> Checker<'s> {
         let Some((light, at)) = block::light(kind_name, &slots, keyword, &mut self.report) else {
             return;
         };
+        if self.out.lights.len() as u64 >= self.max_lights {
+            // Checking stops here, as at the object limit: the file's errors so far stand.
+            self.budget.exhausted = true;
+            self.report.loops.clear();
+            self.report.report(CheckError::LightOverLimit {
+                span: keyword,
+                limit: self.max_lights,
+            });
+            return;
+        }
         self.count_object(keyword);
         let at = at.map_or(keyword, |at| at.value);
         self.out.lights.push((light, at));
@@ -665,12 +696,28 @@ impl<'s> Checker<'s> {
             self.grow_spheres(block.keyword.end as usize);
         }
         let material = self.material_ref(b.material);
-        self.out.spheres.push(CheckedSphere {
+        let sphere = CheckedSphere {
             center: b.center,
             radius: b.radius,
             material,
-        });
+        };
+        // A copy of the sphere just before it (a loop that ignores its variable): drawn once,
+        // and warned, since ten million coincident spheres would make every ray test them all.
+        if let Some(last) = self.out.spheres.last()
+            && (last.center, last.radius, last.material) == (sphere.center, sphere.radius, material)
+        {
+            self.copy_of_last(0, block.keyword);
+            return;
+        }
+        self.out.spheres.push(sphere);
         self.out.sphere_spans.push(block.keyword);
+    }
+
+    /// Counts a copy of the last sphere (`0`) or plane (`1`).
+    fn copy_of_last(&mut self, which: usize, span: Span) {
+        let (count, first) = &mut self.copies[which];
+        *count += 1;
+        first.get_or_insert(span);
     }
 
     /// Makes room for more spheres when the vector is full, the sphere being checked ending at
@@ -707,6 +754,12 @@ impl<'s> Checker<'s> {
         };
         self.count_object(block.keyword);
         let material = self.material_ref(b.material.clone());
+        if let Some(last) = self.out.planes.last()
+            && (last.normal, last.offset, last.material) == (normal, offset, material)
+        {
+            self.copy_of_last(1, block.keyword);
+            return;
+        }
         self.out.planes.push(CheckedPlane {
             normal,
             offset,

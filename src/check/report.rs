@@ -16,6 +16,9 @@ pub struct Reporter<'s> {
     reported: HashSet<(Code, Span)>,
     /// The loop variables of the iterations being evaluated, innermost last.
     pub loops: Vec<(&'s str, Value)>,
+    /// Errors found so far, each time one is found (a loop body's error once per iteration):
+    /// what tells a loop that its body failed.
+    pub failures: u64,
 }
 
 impl<'s> Reporter<'s> {
@@ -25,6 +28,7 @@ impl<'s> Reporter<'s> {
             diags: Diagnostics::with_cap(cap),
             reported: HashSet::new(),
             loops: Vec::new(),
+            failures: 0,
         }
     }
 
@@ -60,6 +64,9 @@ impl<'s> Reporter<'s> {
     /// decided when the file is done).
     pub fn report_with(&mut self, problem: CheckError, note: Option<String>) {
         let code = problem.code();
+        if !problem.is_warning() {
+            self.failures += 1;
+        }
         if !self.reported.insert((code, problem.span())) {
             return;
         }

@@ -41,6 +41,9 @@ pub struct Scope<'s> {
     /// depend on hashing.
     ever_bound: Vec<(&'s str, Span)>,
     ever_bound_index: foldhash::HashSet<&'s str>,
+    /// Where each name is bound in `vars`, innermost last: a lookup costs the same with a
+    /// thousand `let`s in scope as with one.
+    index: foldhash::HashMap<&'s str, Vec<u32>>,
 }
 
 impl<'s> Scope<'s> {
@@ -56,17 +59,23 @@ impl<'s> Scope<'s> {
                 is_loop: false,
             })
             .collect::<Vec<_>>();
+        let mut index = foldhash::HashMap::<&str, Vec<u32>>::default();
+        for (i, v) in vars.iter().enumerate() {
+            index.entry(v.name).or_default().push(i as u32);
+        }
         Scope {
             starts: vec![vars.len()],
             ever_bound: Vec::new(),
             ever_bound_index: vars.iter().map(|v| v.name).collect(),
             vars,
+            index,
         }
     }
 
     /// A variable's value, marking it used.
     pub fn lookup(&mut self, name: &str) -> Lookup {
-        match self.vars.iter_mut().rev().find(|v| v.name == name) {
+        let at = self.index.get(name).and_then(|stack| stack.last());
+        match at.map(|&i| &mut self.vars[i as usize]) {
             Some(var) => {
                 var.used = true;
                 var.value.clone().map_or(Lookup::Poisoned, Lookup::Value)
@@ -90,6 +99,10 @@ impl<'s> Scope<'s> {
         if self.ever_bound_index.insert(name.name) {
             self.ever_bound.push((name.name, name.span));
         }
+        self.index
+            .entry(name.name)
+            .or_default()
+            .push(self.vars.len() as u32);
         self.vars.push(Var {
             name: name.name,
             used: value.is_none(),
@@ -123,6 +136,11 @@ impl<'s> Scope<'s> {
     pub fn pop(&mut self) -> Vec<(&'s str, Span)> {
         let start = self.starts.pop().unwrap_or(0);
         let unused = self.unused(start);
+        for var in &self.vars[start..] {
+            if let Some(stack) = self.index.get_mut(var.name) {
+                stack.pop();
+            }
+        }
         self.vars.truncate(start);
         unused
     }
@@ -249,6 +267,11 @@ impl<'s> Names<'s> {
         {
             info.mentioned_as_material = true;
         }
+    }
+
+    /// Whether a use where a value was needed is already noted at this place.
+    pub fn noted_not_a_value(&self, span: Span) -> bool {
+        self.not_value_spans.contains(&span)
     }
 
     /// Notes a use of the name where a value was needed, once per place.

@@ -8,6 +8,7 @@ use glam::DVec3;
 
 use crate::check::error::CheckError;
 use crate::check::materials::Materials;
+use crate::check::points::PointTree;
 use crate::check::report::Reporter;
 use crate::check::scope::{Names, Scope};
 use crate::check::{Checked, MaterialRef};
@@ -157,13 +158,13 @@ pub fn scene(
     }
 }
 
-/// For each point, the first opaque sphere that contains it: one pass over the spheres for all
-/// the points.
+/// For each point, the first opaque sphere that contains it: one pass over the spheres, each
+/// asking a k-d tree of the points not found yet.
 fn opaque_spheres_containing(checked: &Checked<'_>, points: &[DVec3]) -> Vec<Option<Span>> {
     let mut found = vec![None; points.len()];
-    let mut left = points.len();
+    let mut tree = PointTree::new(points);
     for (s, &span) in checked.spheres.iter().zip(&checked.sphere_spans) {
-        if left == 0 {
+        if tree.all_found() {
             break;
         }
         let transparency = match s.material {
@@ -178,12 +179,7 @@ fn opaque_spheres_containing(checked: &Checked<'_>, points: &[DVec3]) -> Vec<Opt
         if transparency != 0.0 {
             continue;
         }
-        for (p, f) in points.iter().zip(&mut found) {
-            if f.is_none() && (*p - s.center).length() < s.radius {
-                *f = Some(span);
-                left -= 1;
-            }
-        }
+        tree.take_inside(s.center, s.radius, &mut |i| found[i] = Some(span));
     }
     found
 }

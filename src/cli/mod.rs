@@ -94,6 +94,9 @@ pub struct FrontArgs {
     /// Most objects that loops may generate.
     #[arg(long, default_value_t = crate::limits::MAX_OBJECTS)]
     max_objects: u64,
+    /// Most lights a scene may have.
+    #[arg(long, default_value_t = crate::limits::MAX_LIGHTS)]
+    max_lights: u64,
     /// Most errors (and warnings) printed.
     #[arg(long, default_value_t = crate::diag::DEFAULT_CAP)]
     max_diagnostics: usize,
@@ -104,6 +107,7 @@ impl FrontArgs {
         let mut options = crate::CompileOptions::default();
         options.limits.max_objects = self.max_objects;
         options.limits.max_iterations = self.max_objects;
+        options.limits.max_lights = self.max_lights;
         options.cap = self.max_diagnostics.max(1);
         options
     }

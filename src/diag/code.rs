@@ -101,6 +101,8 @@ codes! {
     DegenerateCamera = "rayq::check::degenerate_camera",
     /// Loops that would generate more objects or iterations than the limit.
     TooManyObjects = "rayq::check::too_many_objects",
+    /// More lights than the light limit.
+    TooManyLights = "rayq::check::too_many_lights",
     // Warnings.
     /// A material no object uses.
     UnusedMaterial = "rayq::check::unused_material",
@@ -110,6 +112,8 @@ codes! {
     NoLights = "rayq::check::no_lights",
     /// A scene with no camera block.
     NoCamera = "rayq::check::no_camera",
+    /// Objects that repeat the one before them exactly.
+    DuplicateObjects = "rayq::check::duplicate_object",
     /// A material whose reflectivity and transparency add up to more than 1.
     EnergyGain = "rayq::check::energy_gain",
     /// A light inside an opaque sphere.
