@@ -51,3 +51,7 @@ pub const MAX_THREADS: u64 = 1024;
 /// The largest ray queue capacity accepted by `--queue-capacity`: 2^20 object rays and as many
 /// light rays, about 130 MiB per worker.
 pub const MAX_QUEUE_CAPACITY: usize = 1 << 20;
+
+/// Most object rays (the eye ray, reflection and refraction rays) one sample may trace: the
+/// per-sample ray budget (`render/budget.rs`).
+pub const RAYS_PER_SAMPLE: u32 = 1024;

@@ -797,3 +797,50 @@ fn many_spheres_match_the_reference() {
     let p = psnr(&fast, &oracle);
     assert!(p >= 50.0, "PSNR {p} dB");
 }
+
+/// A glass that both reflects and refracts, between two mirrors, at depth 64 with no cutoff:
+/// without a budget its ray tree would double at every bounce.
+const EXPLODING: &str = "\
+render { width: 12, height: 9, max_depth: 64, cutoff: 0 }
+camera { eye: (0, 0, -3), look_at: (0, 0, 0) }
+light point { position: (0, 2, -2) }
+material mirror { reflectivity: 1 }
+material g { reflectivity: 0.5, transparency: 0.5, ior: 1.5 }
+plane { normal: (0, 0, 1), offset: -3.5, material: mirror }
+plane { normal: (0, 0, -1), offset: -3.5, material: mirror }
+sphere { center: (0, 0, 0), radius: 1, material: g }
+";
+
+#[test]
+fn every_sample_stays_within_its_ray_budget() {
+    let (_, compiled) = rayq::compile_str("explode.scene", EXPLODING);
+    let scene = compiled.scene.expect("valid");
+    let film = Film::for_scene(&scene);
+    let stats = render::render(
+        &scene,
+        &RenderOptions::default(),
+        &film,
+        &AtomicBool::new(false),
+        &|_| {},
+    )
+    .unwrap();
+    let samples = 12 * 9;
+    let object_rays = stats.eye + stats.reflection + stats.refraction;
+    assert!(stats.over_budget > 0, "{stats:?}");
+    assert!(object_rays <= samples * u64::from(rayq::limits::RAYS_PER_SAMPLE));
+    // The budget is split by the ray tree alone: the same image for any threads and queue.
+    let default = quick(&scene);
+    for (threads, capacity) in [(1, 1), (2, 3), (8, 64)] {
+        let options = RenderOptions {
+            threads: Some(threads),
+            queue_capacity: capacity,
+            ..RenderOptions::default()
+        };
+        assert!(
+            render_with(&scene, &options) == default,
+            "{threads} {capacity}"
+        );
+    }
+    // And the reference spends the same budget the same way.
+    assert_matches_reference(&scene);
+}

@@ -185,6 +185,15 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
         return EXIT_USAGE;
     }
     let write_time = write_start.elapsed();
+    if stats.over_budget > 0 {
+        let _ = writeln!(
+            io.stderr,
+            "warning: {} reflection and refraction rays were not traced: each sample traces at \
+             most {} rays (raise `cutoff` or lower `max_depth` to spend them where they show)",
+            stats.over_budget,
+            crate::limits::RAYS_PER_SAMPLE
+        );
+    }
     if args.stats {
         let _ = write!(
             io.stderr,
@@ -199,7 +208,8 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
 fn stats_text(stats: &RayStats, render: Duration, write: Duration, total: Duration) -> String {
     let mrays = stats.total() as f64 / render.as_secs_f64().max(1e-9) / 1e6;
     format!(
-        "rays: {} eye, {} reflection, {} refraction, {} light ({} blocked), {} cut off; {} in all\n\
+        "rays: {} eye, {} reflection, {} refraction, {} light ({} blocked), {} cut off, {} over \
+         the budget; {} in all\n\
          time: render {:.3} s ({mrays:.1} Mrays/s), write {:.3} s, total {:.3} s\n",
         stats.eye,
         stats.reflection,
@@ -207,6 +217,7 @@ fn stats_text(stats: &RayStats, render: Duration, write: Duration, total: Durati
         stats.light,
         stats.blocked,
         stats.cut_off,
+        stats.over_budget,
         stats.total(),
         render.as_secs_f64(),
         write.as_secs_f64(),

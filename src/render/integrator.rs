@@ -48,7 +48,9 @@ struct ObjectRay {
     /// Pixel within the tile.
     pixel: u32,
     d: Vec3,
-    depth: u32,
+    depth: u16,
+    /// Object rays this ray and its descendants may still trace (`budget.rs`).
+    budget: u16,
     w: Vec3,
     media: MediaStack,
 }
@@ -296,6 +298,7 @@ impl<'a> Worker<'a> {
             w: Vec3::ONE,
             pixel,
             depth: 0,
+            budget: super::budget::RAYS_PER_SAMPLE as u16,
             media: self.scene.eye_media,
         }
     }
@@ -359,41 +362,51 @@ impl<'a> Worker<'a> {
         } else {
             self.sums.add(ray.pixel, ray.w * m.diffuse);
         }
-        if ray.depth >= scene.max_depth {
+        if u32::from(ray.depth) >= scene.max_depth {
             return;
         }
-        if scene.reflections && m.reflectivity > 0.0 {
-            let w = ray.w * m.reflectivity;
-            if self.passes(w) {
+        let w_reflect = ray.w * m.reflectivity;
+        let w_refract = ray.w * m.transparency;
+        let reflects = scene.reflections && m.reflectivity > 0.0;
+        let refracts = scene.refractions && m.transparency > 0.0;
+        let wanted = [
+            reflects && self.passes(w_reflect),
+            refracts && self.passes(w_refract),
+        ];
+        self.stats.cut_off += u64::from(reflects && !wanted[0]) + u64::from(refracts && !wanted[1]);
+        let [b_reflect, b_refract] = super::budget::split(u32::from(ray.budget), wanted);
+        if wanted[0] {
+            if b_reflect > 0 {
                 let d = reflect(ray.d, n_f);
                 self.push_child(ObjectRay {
                     o: outside,
                     d,
-                    w,
+                    w: w_reflect,
                     pixel: ray.pixel,
                     depth: ray.depth + 1,
+                    budget: b_reflect as u16,
                     media: ray.media,
                 });
                 self.stats.reflection += 1;
             } else {
-                self.stats.cut_off += 1;
+                self.stats.over_budget += 1;
             }
         }
-        if scene.refractions && m.transparency > 0.0 {
-            let w = ray.w * m.transparency;
-            if self.passes(w) {
+        if wanted[1] {
+            if b_refract > 0 {
                 let (d, media) = self.refraction(&ray, hit.object, entering, n_f, m);
                 self.push_child(ObjectRay {
                     o: spawn_origin(scene.spawn, sp.p, sp.error, n_f, d),
                     d,
-                    w,
+                    w: w_refract,
                     pixel: ray.pixel,
                     depth: ray.depth + 1,
+                    budget: b_refract as u16,
                     media,
                 });
                 self.stats.refraction += 1;
             } else {
-                self.stats.cut_off += 1;
+                self.stats.over_budget += 1;
             }
         }
     }

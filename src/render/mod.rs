@@ -12,6 +12,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 #![warn(missing_docs)]
 
+pub mod budget;
 pub mod bvh;
 pub mod camera;
 pub mod film;
@@ -94,6 +95,8 @@ pub struct RayStats {
     pub blocked: u64,
     /// Reflection and refraction rays not spawned because their weight fell below the cutoff.
     pub cut_off: u64,
+    /// Reflection and refraction rays not spawned because their sample's ray budget was spent.
+    pub over_budget: u64,
 }
 
 impl RayStats {
@@ -111,6 +114,7 @@ impl AddAssign for RayStats {
         self.light += o.light;
         self.blocked += o.blocked;
         self.cut_off += o.cut_off;
+        self.over_budget += o.over_budget;
     }
 }
 

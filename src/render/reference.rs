@@ -50,7 +50,14 @@ pub fn render(scene: &Scene) -> ReferenceImage {
             let mut sum = DVec3::ZERO;
             for k in 0..samples {
                 let d = camera.direction(x, y, k);
-                sum += tracer.trace(scene.camera.eye, d, None, DVec3::ONE, 0, &eye_media);
+                sum += tracer.trace(
+                    scene.camera.eye,
+                    d,
+                    None,
+                    DVec3::ONE,
+                    Level::EYE,
+                    &eye_media,
+                );
             }
             rgb.push(sum / f64::from(samples));
         }
@@ -196,9 +203,10 @@ impl Tracer<'_> {
         d: DVec3,
         from: Option<usize>,
         w: DVec3,
-        depth: u32,
+        level: Level,
         media: &[usize],
     ) -> DVec3 {
+        let Level { depth, budget } = level;
         let s = &self.scene.settings;
         let Some(hit) = self.nearest(o, d, from) else {
             return w * s.background;
@@ -215,18 +223,27 @@ impl Tracer<'_> {
             return color;
         }
         let passes = |w: DVec3| w.max_element() > 0.0 && w.max_element() >= s.cutoff;
-        if s.reflections && m.reflectivity > 0.0 && passes(w * m.reflectivity) {
+        let wanted = [
+            s.reflections && m.reflectivity > 0.0 && passes(w * m.reflectivity),
+            s.refractions && m.transparency > 0.0 && passes(w * m.transparency),
+        ];
+        // The same per-sample ray budget as the renderer's (`budget.rs`).
+        let [b_reflect, b_refract] = super::budget::split(budget, wanted);
+        if wanted[0] && b_reflect > 0 {
             let r = d - 2.0 * d.dot(n_f) * n_f;
             color += self.trace(
                 hit.p,
                 r,
                 Some(hit.object),
                 w * m.reflectivity,
-                depth + 1,
+                Level {
+                    depth: depth + 1,
+                    budget: b_reflect,
+                },
                 media,
             );
         }
-        if s.refractions && m.transparency > 0.0 && passes(w * m.transparency) {
+        if wanted[1] && b_refract > 0 {
             let mut inner = media.to_vec();
             let (n1, n2) = if entering {
                 let n1 = self.ior(&inner);
@@ -259,7 +276,17 @@ impl Tracer<'_> {
                 )
             };
             let wt = w * m.transparency;
-            color += self.trace(hit.p, dir, Some(hit.object), wt, depth + 1, &next);
+            color += self.trace(
+                hit.p,
+                dir,
+                Some(hit.object),
+                wt,
+                Level {
+                    depth: depth + 1,
+                    budget: b_refract,
+                },
+                &next,
+            );
         }
         color
     }
@@ -347,4 +374,19 @@ impl Tracer<'_> {
         }
         t
     }
+}
+
+/// Where a ray stands in its sample's tree: its depth, and the object rays it and its
+/// descendants may still trace (`budget.rs`).
+#[derive(Clone, Copy, Debug)]
+struct Level {
+    depth: u32,
+    budget: u32,
+}
+
+impl Level {
+    const EYE: Level = Level {
+        depth: 0,
+        budget: super::budget::RAYS_PER_SAMPLE,
+    };
 }
