@@ -420,3 +420,63 @@ fn fmt_refuses_files_with_syntax_errors() {
     assert_eq!(status, 2, "{err}");
     assert_eq!(std::fs::read_to_string(&tidy).unwrap(), FORMATTED);
 }
+
+/// Under an address-space limit, a film too large for it is "not enough memory", exit 2, and
+/// a thousand threads asked for start no more than the machine can use: never an abort.
+#[cfg(target_os = "linux")]
+#[test]
+fn memory_limits_give_exit_2_not_an_abort() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene_path = dir.path().join("one.scene");
+    std::fs::write(&scene_path, SMALL).unwrap();
+    let out = dir.path().join("big.png");
+    let run = |extra: &str| {
+        Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "ulimit -v 2500000 && exec \"$0\" render \"$1\" -o \"$2\" {extra}"
+            ))
+            .arg(env!("CARGO_BIN_EXE_rayq"))
+            .arg(&scene_path)
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let big = run("--width 16384 --height 16384");
+    let err = String::from_utf8_lossy(&big.stderr);
+    assert_eq!(big.status.code(), Some(2), "{err}");
+    assert!(err.contains("not enough memory"), "{err}");
+    assert!(!out.exists());
+    let threads = run("--width 640 --height 480 --threads 1000");
+    assert_eq!(
+        threads.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&threads.stderr)
+    );
+    assert!(out.exists());
+}
+
+#[test]
+fn negative_numbers_reach_the_range_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene_path = dir.path().join("one.scene");
+    std::fs::write(&scene_path, SMALL).unwrap();
+    let out = dir.path().join("o.png");
+    let (status, _, err) = rayq(
+        &[
+            "render",
+            scene_path.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--cutoff",
+            "-1",
+        ],
+        "",
+    );
+    assert_eq!(status, 2);
+    assert!(
+        err.contains("the cutoff must be in [0, 1], found -1"),
+        "{err}"
+    );
+}

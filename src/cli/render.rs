@@ -22,28 +22,29 @@ pub struct RenderArgs {
     #[arg(short, long)]
     output: PathBuf,
     /// Image width in pixels (overrides the scene's `render` block).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_DIMENSION)))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_DIMENSION)))]
     width: Option<u32>,
     /// Image height in pixels.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_DIMENSION)))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_DIMENSION)))]
     height: Option<u32>,
     /// Anti-aliasing samples per pixel.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SAMPLES)))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SAMPLES)))]
     samples: Option<u32>,
     /// Bounces after the eye ray.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=i64::from(MAX_DEPTH)))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(0..=i64::from(MAX_DEPTH)))]
     max_depth: Option<u32>,
     /// Ray contribution cutoff in [0, 1] (0 turns it off).
-    #[arg(long, value_parser = parse_cutoff)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_cutoff)]
     cutoff: Option<f64>,
     /// Secondary-ray offset: `auto` or a distance in scene units.
-    #[arg(long, value_parser = parse_epsilon)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_epsilon)]
     epsilon: Option<Epsilon>,
-    /// Worker threads (default: one per core). The image does not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS))]
+    /// Worker threads (default: one per core; at most four per core and one per tile are
+    /// started). The image does not depend on it.
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u64).range(1..=MAX_THREADS))]
     threads: Option<u64>,
     /// Capacity of each worker's ray queues. The image does not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=MAX_QUEUE_CAPACITY as u64), default_value_t = crate::render::DEFAULT_QUEUE_CAPACITY as u64)]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u64).range(1..=MAX_QUEUE_CAPACITY as u64), default_value_t = crate::render::DEFAULT_QUEUE_CAPACITY as u64)]
     queue_capacity: u64,
     /// Turn off local lighting (each hit shows its diffuse colour).
     #[arg(long)]
@@ -151,7 +152,19 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
         queue_capacity: args.queue_capacity as usize,
         ..RenderOptions::default()
     };
-    let film = Film::for_scene(&scene);
+    let film = match Film::try_for_scene(&scene) {
+        Ok(film) => film,
+        Err(e) => {
+            super::io_error(
+                io,
+                &format!(
+                    "cannot render {}×{}: {e}",
+                    scene.settings.width, scene.settings.height
+                ),
+            );
+            return EXIT_USAGE;
+        }
+    };
     let pixels = u64::from(scene.settings.width) * u64::from(scene.settings.height);
     let bar = if progress_bar && !args.quiet {
         let bar = ProgressBar::with_draw_target(Some(pixels), ProgressDrawTarget::stderr());

@@ -79,22 +79,78 @@ pub fn to_u8(v: f32) -> u8 {
     (c * 255.0 + 0.5) as u8
 }
 
+/// Not enough memory for a buffer of an image's size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OutOfMemory {
+    /// The bytes asked for.
+    pub bytes: u64,
+}
+
+impl std::fmt::Display for OutOfMemory {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "not enough memory: the image needs a buffer of {:.2} GB",
+            self.bytes as f64 / 1e9
+        )
+    }
+}
+
+impl std::error::Error for OutOfMemory {}
+
+/// A vector of `n` values from `each`, or [`OutOfMemory`] instead of an abort.
+pub fn try_buffer<T: Send>(
+    n: usize,
+    fill: impl FnOnce(&mut Vec<T>),
+) -> Result<Vec<T>, OutOfMemory> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| OutOfMemory {
+        bytes: (n as u64).saturating_mul(size_of::<T>() as u64),
+    })?;
+    fill(&mut v);
+    Ok(v)
+}
+
 impl Film {
     /// An empty (black) film.
+    ///
+    /// # Panics
+    /// When memory for it cannot be had; [`Film::try_new`] says so instead.
     pub fn new(width: u32, height: u32, samples: u32) -> Self {
-        let n = 3 * width as usize * height as usize;
-        Film {
+        Film::try_new(width, height, samples).expect("memory for the film")
+    }
+
+    /// An empty (black) film, or [`OutOfMemory`] if its buffer cannot be had.
+    pub fn try_new(width: u32, height: u32, samples: u32) -> Result<Self, OutOfMemory> {
+        let too_large = OutOfMemory {
+            bytes: 12u64.saturating_mul(u64::from(width) * u64::from(height)),
+        };
+        let n = (width as usize)
+            .checked_mul(height as usize)
+            .and_then(|p| p.checked_mul(3))
+            .ok_or(too_large)?;
+        let values = try_buffer(n, |v| v.extend((0..n).map(|_| AtomicU32::new(0))))?;
+        Ok(Film {
             width,
             height,
             samples: samples.max(1),
-            values: (0..n).map(|_| AtomicU32::new(0)).collect(),
-        }
+            values,
+        })
     }
 
     /// An empty film sized by the scene's settings.
+    ///
+    /// # Panics
+    /// When memory for it cannot be had; [`Film::try_for_scene`] says so instead.
     pub fn for_scene(scene: &Scene) -> Self {
         let s = &scene.settings;
         Film::new(s.width, s.height, s.samples)
+    }
+
+    /// An empty film sized by the scene's settings, or [`OutOfMemory`].
+    pub fn try_for_scene(scene: &Scene) -> Result<Self, OutOfMemory> {
+        let s = &scene.settings;
+        Film::try_new(s.width, s.height, s.samples)
     }
 
     /// Width in pixels.
@@ -131,6 +187,28 @@ impl Film {
             .par_iter()
             .map(|v| f32::from_bits(v.load(Ordering::Relaxed)))
             .collect()
+    }
+
+    /// [`Film::to_rgb_f32`], or [`OutOfMemory`].
+    pub fn try_to_rgb_f32(&self) -> Result<Vec<f32>, OutOfMemory> {
+        try_buffer(self.values.len(), |out| {
+            out.par_extend(
+                self.values
+                    .par_iter()
+                    .map(|v| f32::from_bits(v.load(Ordering::Relaxed))),
+            )
+        })
+    }
+
+    /// [`Film::to_rgb8`], or [`OutOfMemory`].
+    pub fn try_to_rgb8(&self) -> Result<Vec<u8>, OutOfMemory> {
+        try_buffer(self.values.len(), |out| {
+            out.par_extend(
+                self.values
+                    .par_iter()
+                    .map(|v| to_u8(f32::from_bits(v.load(Ordering::Relaxed)))),
+            )
+        })
     }
 
     /// The current image as an [`Image`].
@@ -191,6 +269,16 @@ mod tests {
         assert_eq!(to_u8(0.5), 128);
         assert_eq!(to_u8(2.0), 255);
         assert_eq!(to_u8(f32::NAN), 0);
+    }
+
+    #[test]
+    fn a_film_too_large_for_memory_is_an_error() {
+        // 3 × 2^32 × 2^32 channel values: more than any address space holds.
+        let e = Film::try_new(u32::MAX, u32::MAX, 1).unwrap_err();
+        assert_eq!(e.bytes, u64::MAX);
+        let e = try_buffer::<u64>(usize::MAX / 4, |_| {}).unwrap_err();
+        assert_eq!(e.bytes, u64::MAX);
+        assert!(Film::try_new(4, 3, 1).is_ok());
     }
 
     #[test]

@@ -140,8 +140,18 @@ pub(crate) fn render(
         pixels_done: AtomicU64::new(0),
         pixels_total: u64::from(s.width) * u64::from(s.height),
     };
+    // No more workers than tiles, nor than four per core: a worker beyond those only costs its
+    // stack, and under a memory limit a thousand such stacks are what fails (in the thread's
+    // start-up, where no error can be caught). The workers drain queues and walk the BVH in
+    // loops with stacks of their own on the heap, so a small thread stack is plenty.
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let wanted = options
+        .threads
+        .unwrap_or_else(rayon::current_num_threads)
+        .clamp(1, 4 * cores);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads.unwrap_or(0))
+        .num_threads(wanted.min(tiles.len().max(1)))
+        .stack_size(WORKER_STACK)
         .build()
         .map_err(|e| RenderError::ThreadPool(e.to_string()))?;
     let samples = s.samples.max(1);
@@ -165,6 +175,9 @@ pub(crate) fn render(
     shared.report();
     Ok(stats)
 }
+
+/// Stack size of a render worker thread.
+const WORKER_STACK: usize = 1 << 20;
 
 /// One worker's queues and private tile sums.
 struct Worker<'a> {

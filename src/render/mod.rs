@@ -127,6 +127,8 @@ pub enum RenderError {
     FilmMismatch,
     /// The worker thread pool could not be started.
     ThreadPool(String),
+    /// A buffer of the image's size could not be had.
+    OutOfMemory(film::OutOfMemory),
 }
 
 impl fmt::Display for RenderError {
@@ -140,6 +142,7 @@ impl fmt::Display for RenderError {
                 )
             }
             RenderError::ThreadPool(e) => write!(f, "cannot start the render threads: {e}"),
+            RenderError::OutOfMemory(e) => write!(f, "{e}"),
         }
     }
 }
@@ -164,7 +167,12 @@ pub fn render(
 
 /// Renders `scene` to a linear, unclamped f32 RGB image (no cancel, no progress reports).
 pub fn render_image(scene: &Scene, options: &RenderOptions) -> Result<Image, RenderError> {
-    let film = Film::for_scene(scene);
+    let film = Film::try_for_scene(scene).map_err(RenderError::OutOfMemory)?;
     render(scene, options, &film, &AtomicBool::new(false), &|_| {})?;
-    Ok(film.to_image())
+    let rgb = film.try_to_rgb_f32().map_err(RenderError::OutOfMemory)?;
+    Ok(Image {
+        width: film.width(),
+        height: film.height(),
+        rgb,
+    })
 }

@@ -12,7 +12,7 @@ use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
 use image::{ExtendedColorType, ImageEncoder, ImageError, Rgb};
 
-use super::film::{Film, Image};
+use super::film::{Film, Image, OutOfMemory, try_buffer};
 
 /// The output formats, chosen by file extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -50,6 +50,8 @@ pub enum OutputError {
     Io(io::Error),
     /// The encoder failed.
     Encode(ImageError),
+    /// A buffer of the image's size could not be had.
+    OutOfMemory(OutOfMemory),
 }
 
 impl fmt::Display for OutputError {
@@ -62,6 +64,7 @@ impl fmt::Display for OutputError {
             ),
             OutputError::Io(e) => write!(f, "cannot write the image: {e}"),
             OutputError::Encode(e) => write!(f, "cannot encode the image: {e}"),
+            OutputError::OutOfMemory(e) => write!(f, "{e}"),
         }
     }
 }
@@ -72,6 +75,7 @@ impl std::error::Error for OutputError {
             OutputError::UnknownExtension(_) => None,
             OutputError::Io(e) => Some(e),
             OutputError::Encode(e) => Some(e),
+            OutputError::OutOfMemory(e) => Some(e),
         }
     }
 }
@@ -79,6 +83,12 @@ impl std::error::Error for OutputError {
 impl From<io::Error> for OutputError {
     fn from(e: io::Error) -> Self {
         OutputError::Io(e)
+    }
+}
+
+impl From<OutOfMemory> for OutputError {
+    fn from(e: OutOfMemory) -> Self {
+        OutputError::OutOfMemory(e)
     }
 }
 
@@ -94,9 +104,9 @@ pub trait Picture {
     /// Width and height in pixels.
     fn size(&self) -> (u32, u32);
     /// 8-bit RGB, clamped to [0, 1], no gamma.
-    fn rgb8(&self) -> Vec<u8>;
+    fn rgb8(&self) -> Result<Vec<u8>, OutOfMemory>;
     /// Linear RGB, unclamped.
-    fn rgb_f32(&self) -> Cow<'_, [f32]>;
+    fn rgb_f32(&self) -> Result<Cow<'_, [f32]>, OutOfMemory>;
 }
 
 impl Picture for Image {
@@ -104,12 +114,14 @@ impl Picture for Image {
         (self.width, self.height)
     }
 
-    fn rgb8(&self) -> Vec<u8> {
-        self.to_rgb8()
+    fn rgb8(&self) -> Result<Vec<u8>, OutOfMemory> {
+        try_buffer(self.rgb.len(), |out| {
+            out.extend(self.rgb.iter().map(|&v| crate::render::film::to_u8(v)))
+        })
     }
 
-    fn rgb_f32(&self) -> Cow<'_, [f32]> {
-        Cow::Borrowed(&self.rgb)
+    fn rgb_f32(&self) -> Result<Cow<'_, [f32]>, OutOfMemory> {
+        Ok(Cow::Borrowed(&self.rgb))
     }
 }
 
@@ -118,12 +130,12 @@ impl Picture for Film {
         (self.width(), self.height())
     }
 
-    fn rgb8(&self) -> Vec<u8> {
-        self.to_rgb8()
+    fn rgb8(&self) -> Result<Vec<u8>, OutOfMemory> {
+        self.try_to_rgb8()
     }
 
-    fn rgb_f32(&self) -> Cow<'_, [f32]> {
-        Cow::Owned(self.to_rgb_f32())
+    fn rgb_f32(&self) -> Result<Cow<'_, [f32]>, OutOfMemory> {
+        self.try_to_rgb_f32().map(Cow::Owned)
     }
 }
 
@@ -138,8 +150,8 @@ pub fn write_image(picture: &impl Picture, path: &Path) -> Result<(), OutputErro
     // The data is made and checked before the file is created, so a bad picture leaves nothing.
     let size = picture.size();
     let data = match format {
-        Format::Png | Format::Ppm => Data::Rgb8(picture.rgb8()),
-        Format::Exr | Format::Hdr => Data::RgbF32(picture.rgb_f32()),
+        Format::Png | Format::Ppm => Data::Rgb8(picture.rgb8()?),
+        Format::Exr | Format::Hdr => Data::RgbF32(picture.rgb_f32()?),
     };
     check_len(data.len(), size)?;
     crate::atomic::write_file(path, |out| encode(&data, format, size, out))
@@ -187,14 +199,18 @@ fn encode(
             .with_subtype(PnmSubtype::Pixmap(SampleEncoding::Binary))
             .write_image(rgb8, w, h, ExtendedColorType::Rgb8)?,
         (Format::Exr, Data::RgbF32(rgb)) => {
-            let bytes: Vec<u8> = rgb.iter().flat_map(|v| v.to_ne_bytes()).collect();
+            let bytes = try_buffer(4 * rgb.len(), |b| {
+                b.extend(rgb.iter().flat_map(|v| v.to_ne_bytes()))
+            })?;
             OpenExrEncoder::new(out).write_image(&bytes, w, h, ExtendedColorType::Rgb32F)?
         }
         (Format::Hdr, Data::RgbF32(rgb)) => {
-            let pixels: Vec<Rgb<f32>> = rgb
-                .chunks_exact(3)
-                .map(|c| Rgb([c[0].max(0.0), c[1].max(0.0), c[2].max(0.0)]))
-                .collect();
+            let pixels = try_buffer(rgb.len() / 3, |p| {
+                p.extend(
+                    rgb.chunks_exact(3)
+                        .map(|c| Rgb([c[0].max(0.0), c[1].max(0.0), c[2].max(0.0)])),
+                )
+            })?;
             HdrEncoder::new(out).encode(&pixels, w as usize, h as usize)?
         }
         _ => unreachable!("the data matches the format"),
