@@ -4,11 +4,56 @@
 //! temporary is removed and an existing target is left as it was.
 //!
 //! Temporaries are named `.rayq-XXXXXX.tmp`: short, so they fit wherever the target's name fits,
-//! and recognisable if a killed process leaves one behind.
+//! and recognisable if a killed process leaves one behind. Every temporary being written is
+//! listed, so that Ctrl-C or SIGTERM removes it before the process ends
+//! ([`remove_on_interrupt`]); only SIGKILL, which no process can catch, can leave one.
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The temporaries being written now.
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Lists a temporary for as long as it lives.
+struct Listed(PathBuf);
+
+impl Listed {
+    fn new(path: &Path) -> Self {
+        lock().push(path.to_path_buf());
+        Listed(path.to_path_buf())
+    }
+}
+
+impl Drop for Listed {
+    fn drop(&mut self) {
+        let mut live = lock();
+        if let Some(i) = live.iter().position(|p| *p == self.0) {
+            live.swap_remove(i);
+        }
+    }
+}
+
+fn lock() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while the list was held leaves it as consistent as ever: a vector of paths.
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Installs the handler that, on Ctrl-C or SIGTERM, removes every temporary being written and
+/// ends the process with the shell's status for the signal (130). Returns whether it could be
+/// installed (only one handler per process can be).
+pub fn remove_on_interrupt() -> bool {
+    ctrlc::set_handler(|| {
+        // Held until the process ends, so no new temporary is listed after these go.
+        let live = lock();
+        for path in live.iter() {
+            let _ = std::fs::remove_file(path);
+        }
+        std::process::exit(130);
+    })
+    .is_ok()
+}
 
 /// The prefix of every temporary file rayq writes.
 pub const TEMP_PREFIX: &str = ".rayq-";
@@ -32,6 +77,7 @@ pub fn write_file<E: From<io::Error>>(
     #[cfg(unix)]
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
     let mut tmp = builder.tempfile_in(dir)?;
+    let _listed = Listed::new(tmp.path());
     // A file rewritten in place (`rayq fmt`, an image rendered again) keeps its permissions.
     if let Ok(existing) = std::fs::metadata(path) {
         tmp.as_file().set_permissions(existing.permissions())?;

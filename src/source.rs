@@ -95,18 +95,43 @@ pub fn read_limited(
     if size_hint > limit {
         return Err(SourceError::TooLarge { bytes: size_hint });
     }
+    let no_memory = || SourceError::Io("not enough memory to read the file".into());
     let mut bytes = Vec::new();
     bytes
         .try_reserve_exact(size_hint as usize)
-        .map_err(|_| SourceError::Io("not enough memory to read the file".into()))?;
+        .map_err(|_| no_memory())?;
+    // What fits the hint goes straight into place (a file's size is its hint). The rest (all
+    // of standard input) is read in chunks and joined once its end is reached: a vector grown
+    // by doubling would hold twice the limit before the limit could be told.
     (&mut reader)
-        .take(limit + 1)
+        .take(size_hint)
         .read_to_end(&mut bytes)
         .map_err(|e| SourceError::Io(e.to_string()))?;
-    if bytes.len() as u64 > limit {
-        return Err(SourceError::TooLarge {
-            bytes: bytes.len() as u64,
-        });
+    let mut chunks: Vec<Vec<u8>> = Vec::new();
+    let mut total = bytes.len() as u64;
+    loop {
+        let mut chunk = Vec::new();
+        chunk.try_reserve_exact(CHUNK).map_err(|_| no_memory())?;
+        let n = (&mut reader)
+            .take(CHUNK as u64)
+            .read_to_end(&mut chunk)
+            .map_err(|e| SourceError::Io(e.to_string()))?;
+        if n == 0 {
+            break;
+        }
+        total += n as u64;
+        if total > limit {
+            return Err(SourceError::TooLarge { bytes: total });
+        }
+        chunks.push(chunk);
+    }
+    if !chunks.is_empty() {
+        bytes
+            .try_reserve_exact(total as usize - bytes.len())
+            .map_err(|_| no_memory())?;
+        for chunk in chunks {
+            bytes.extend_from_slice(&chunk);
+        }
     }
     Ok(bytes)
 }
@@ -135,6 +160,9 @@ pub struct Source {
     /// CRLF only, so this is what it is shown.
     display: OnceLock<Option<String>>,
 }
+
+/// How much of an input of unknown length is read at a time.
+const CHUNK: usize = 16 << 20;
 
 /// Spacing of the line-number checkpoints, in bytes.
 const CHECKPOINT: usize = 1 << 16;
@@ -444,6 +472,17 @@ impl Source {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn input_of_unknown_length_is_read_whole() {
+        // Past the hint and over several chunks, as standard input is read.
+        let len = 2 * CHUNK + 12_345;
+        let bytes = read_limited(std::io::Read::take(std::io::repeat(7), len as u64), 100).unwrap();
+        assert_eq!(bytes.len(), len);
+        assert!(bytes.iter().all(|&b| b == 7));
+        let short = read_limited(&b"sphere { }"[..], 0).unwrap();
+        assert_eq!(short, b"sphere { }");
+    }
 
     #[test]
     fn line_and_column() {

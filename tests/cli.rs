@@ -480,3 +480,44 @@ fn negative_numbers_reach_the_range_check() {
         "{err}"
     );
 }
+
+/// SIGTERM while an image is being written removes the temporary and leaves no output.
+#[cfg(target_os = "linux")]
+#[test]
+fn an_interrupted_write_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene_path = dir.path().join("empty.scene");
+    std::fs::write(
+        &scene_path,
+        "render { background: rgb(0.5) }\ncamera { eye: (0, 0, -5), look_at: (0, 0, 0) }\n",
+    )
+    .unwrap();
+    let out = dir.path().join("e.exr");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rayq"))
+        .args(["render", scene_path.to_str().unwrap(), "-o"])
+        .arg(&out)
+        .args(["--width", "4000", "--height", "4000", "--quiet"])
+        .spawn()
+        .unwrap();
+    let temporary = || {
+        names_in(dir.path())
+            .into_iter()
+            .any(|n| n.starts_with(rayq::atomic::TEMP_PREFIX))
+    };
+    let started = std::time::Instant::now();
+    while !temporary() && started.elapsed() < std::time::Duration::from_secs(60) {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    // Interrupted while writing (the write of 4000×4000 floats takes far longer than the wait).
+    assert_eq!(status.code(), Some(130));
+    assert_eq!(names_in(dir.path()), ["empty.scene"]);
+}

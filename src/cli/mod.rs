@@ -147,6 +147,9 @@ pub struct Io<'a> {
 
 /// Runs `rayq` with the real process streams.
 pub fn main() -> std::process::ExitCode {
+    // Without the handler an interrupted write would leave its temporary behind; every command
+    // still works.
+    crate::atomic::remove_on_interrupt();
     let terminal = std::io::stderr().is_terminal();
     let color = terminal && std::env::var_os("NO_COLOR").is_none();
     let mut stdin = std::io::stdin().lock();

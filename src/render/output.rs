@@ -62,7 +62,7 @@ impl fmt::Display for OutputError {
                 "unknown image format for `{}` (expected .png, .ppm, .exr or .hdr)",
                 p.display()
             ),
-            OutputError::Io(e) => write!(f, "cannot write the image: {e}"),
+            OutputError::Io(e) => write!(f, "{e}"),
             OutputError::Encode(e) => write!(f, "cannot encode the image: {e}"),
             OutputError::OutOfMemory(e) => write!(f, "{e}"),
         }
@@ -184,11 +184,65 @@ fn check_len(len: usize, size: (u32, u32)) -> Result<(), OutputError> {
     }
 }
 
+/// A writer that keeps the first I/O error it passes on: encoders report a full disk in their
+/// own words ("Format error decoding OpenExr: …"), and it should read as what it is.
+struct Recording<W> {
+    inner: W,
+    error: Option<io::Error>,
+}
+
+impl<W> Recording<W> {
+    fn keep<T>(&mut self, result: io::Result<T>) -> io::Result<T> {
+        if let Err(e) = &result
+            && self.error.is_none()
+        {
+            self.error = Some(io::Error::new(e.kind(), e.to_string()));
+        }
+        result
+    }
+}
+
+impl<W: io::Write> io::Write for Recording<W> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let result = self.inner.write(buf);
+        self.keep(result)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        let result = self.inner.flush();
+        self.keep(result)
+    }
+}
+
+impl<W: io::Seek> io::Seek for Recording<W> {
+    fn seek(&mut self, pos: io::SeekFrom) -> io::Result<u64> {
+        let result = self.inner.seek(pos);
+        self.keep(result)
+    }
+}
+
 fn encode(
     data: &Data<'_>,
     format: Format,
-    (w, h): (u32, u32),
+    size: (u32, u32),
     out: &mut BufWriter<&mut File>,
+) -> Result<(), OutputError> {
+    let mut recording = Recording {
+        inner: out,
+        error: None,
+    };
+    let result = encode_to(data, format, size, &mut recording);
+    match (result, recording.error) {
+        (Err(OutputError::Encode(_)), Some(io)) => Err(OutputError::Io(io)),
+        (result, _) => result,
+    }
+}
+
+fn encode_to(
+    data: &Data<'_>,
+    format: Format,
+    (w, h): (u32, u32),
+    out: &mut Recording<&mut BufWriter<&mut File>>,
 ) -> Result<(), OutputError> {
     match (format, data) {
         (Format::Png, Data::Rgb8(rgb8)) => {
@@ -216,4 +270,33 @@ fn encode(
         _ => unreachable!("the data matches the format"),
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A full disk is said to be one, whatever the encoder calls it (`/dev/full` fails every
+    /// write with ENOSPC).
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_full_disk_reads_as_one() {
+        let rgb = vec![0.5f32; 3 * 64 * 64];
+        for format in [Format::Exr, Format::Png, Format::Hdr] {
+            let mut file = File::options().write(true).open("/dev/full").unwrap();
+            let mut out = BufWriter::new(&mut file);
+            let data = match format {
+                Format::Png => Data::Rgb8(vec![128; rgb.len()]),
+                _ => Data::RgbF32(Cow::Borrowed(&rgb)),
+            };
+            let result = encode(&data, format, (64, 64), &mut out)
+                .and_then(|()| io::Write::flush(&mut out).map_err(OutputError::Io));
+            match result {
+                Err(OutputError::Io(e)) => {
+                    assert_eq!(e.kind(), io::ErrorKind::StorageFull, "{format:?}")
+                }
+                other => panic!("{format:?}: {other:?}"),
+            }
+        }
+    }
 }
