@@ -12,6 +12,10 @@ pub const MAX_OBJECTS: u64 = 10_000_000;
 /// are bounded too); `--max-objects` sets it with the object limit.
 pub const MAX_ITERATIONS: u64 = MAX_OBJECTS;
 
+/// The largest coordinate or length a scene may hold: the renderer's single-precision tests
+/// square lengths, and the square of 1e18 still leaves f32 (up to 3.4e38) a hundredfold margin.
+pub const MAX_COORDINATE: f64 = 1e18;
+
 /// Most lights in a scene (every light is shaded at every hit, so a scene with more would not
 /// render in any useful time); `--max-lights` raises it.
 pub const MAX_LIGHTS: u64 = 100_000;

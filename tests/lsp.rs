@@ -242,7 +242,7 @@ fn hover_shows_schema_rows_values_materials_and_builtins() {
     };
     let radius = hover(&mut client, "radius", 0);
     assert!(
-        radius == "**radius** in `sphere`: a number, required, > 0\n\nRadius.",
+        radius == "**radius** in `sphere`: a number, required, > 0, ≤ 1e18\n\nRadius.",
         "{radius}"
     );
     // 2 * 0.25, evaluated.

@@ -13,6 +13,7 @@ use crate::check::schema::{
 };
 use crate::check::value::{Type, Value};
 use crate::diag::closest;
+use crate::limits::MAX_COORDINATE;
 use crate::scene::{Camera, Light, LightKind, Material};
 use crate::source::Span;
 use crate::syntax::ast::{Block, BlockKind};
@@ -158,6 +159,21 @@ fn in_range(value: &Value, prop: Prop, span: Span, report: &mut impl Sink) -> bo
         (Range::Attenuation, Value::Vector(v)) if *v == DVec3::ZERO => {
             Some(OutOfRange::ZeroAttenuation)
         }
+        (Range::Coordinate, Value::Vector(v)) if v.abs().max_element() > MAX_COORDINATE => {
+            let far = if v.x.abs() > MAX_COORDINATE {
+                v.x
+            } else if v.y.abs() > MAX_COORDINATE {
+                v.y
+            } else {
+                v.z
+            };
+            Some(OutOfRange::TooFar(far))
+        }
+        (Range::Coordinate, &Value::Number(x)) if x.abs() > MAX_COORDINATE => {
+            Some(OutOfRange::TooFar(x))
+        }
+        (Range::Length, &Value::Number(x)) if x <= 0.0 => Some(OutOfRange::NotPositive(x)),
+        (Range::Length, &Value::Number(x)) if x > MAX_COORDINATE => Some(OutOfRange::TooFar(x)),
         _ => None,
     };
     match problem {
@@ -320,6 +336,15 @@ pub fn plane(b: &PlaneBlock, keyword: Span, report: &mut impl Sink) -> Option<(D
         (None, Some(point), _, _) => normal.dot(point),
         (None, None, _, _) => 0.0,
     };
+    // The plane's distance from the origin, whatever the normal's length: a coordinate.
+    if offset.abs() > MAX_COORDINATE {
+        report.problem(CheckError::OutOfRange {
+            property: "offset",
+            problem: OutOfRange::TooFar(offset),
+            span: value_or(b.at.offset, keyword),
+        });
+        return None;
+    }
     Some((normal, offset))
 }
 

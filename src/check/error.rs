@@ -44,6 +44,8 @@ pub enum OutOfRange {
     NegativeAttenuation,
     /// Attenuation all zero.
     ZeroAttenuation,
+    /// A coordinate or length past ±[`crate::limits::MAX_COORDINATE`].
+    TooFar(f64),
 }
 
 /// A builtin's argument that is outside the function's domain.
@@ -1166,6 +1168,14 @@ impl CheckError {
                         format!("`{name}` has a negative component: rgb{}", fmt_vec(c)),
                         "colors cannot be negative".to_string(),
                         None,
+                    ),
+                    OutOfRange::TooFar(x) => (
+                        format!("`{name}` is out of range: {} is past ±1e18", fmt_num(x)),
+                        "coordinates and lengths are at most 1e18".to_string(),
+                        Some(
+                            "rayq's single-precision tests square lengths, which past 1e18 \
+                             overflow; scale the scene down",
+                        ),
                     ),
                     OutOfRange::NotPositive(x) => (
                         format!("`{name}` must be positive, found {}", fmt_num(x)),

@@ -37,6 +37,10 @@ pub enum Range {
     SpotCutoff,
     /// Constant, linear and quadratic attenuation: none negative, not all zero.
     Attenuation,
+    /// A position (or a plane's offset): every component within ±[`crate::limits::MAX_COORDINATE`].
+    Coordinate,
+    /// A length: greater than zero and at most [`crate::limits::MAX_COORDINATE`].
+    Length,
 }
 
 impl Range {
@@ -52,6 +56,8 @@ impl Range {
             Range::Fov => "0 < fov < 180".into(),
             Range::SpotCutoff => "0 to 90, or exactly 180".into(),
             Range::Attenuation => "each ≥ 0, not all 0".into(),
+            Range::Coordinate => "within ±1e18".into(),
+            Range::Length => "> 0, ≤ 1e18".into(),
         }
     }
 }
@@ -367,9 +373,9 @@ block! {
     /// `camera { }`: a pinhole camera.
     CAMERA = CameraBlock, CameraAt, "camera" {
         /// Eye position.
-        eye: Vector [required] Range::Any;
+        eye: Vector [required] Range::Coordinate;
         /// The point at the image centre.
-        look_at: Vector [required] Range::Any;
+        look_at: Vector [required] Range::Coordinate;
         /// Up hint; need not be unit or perpendicular to the view.
         up: Vector [default = DEFAULT_CAMERA.up] Range::NonZero;
         /// Vertical field of view in degrees.
@@ -403,7 +409,7 @@ block! {
     /// `light point { }`: a light radiating in all directions.
     POINT_LIGHT = PointLightBlock, PointLightAt, "light point" {
         /// Position.
-        position: Vector [default = Light::POSITION] Range::Any;
+        position: Vector [default = Light::POSITION] Range::Coordinate;
         /// Ambient intensity (attenuated, never shadowed).
         ambient: Color [default = Light::AMBIENT] Range::Any;
         /// Diffuse intensity.
@@ -419,7 +425,7 @@ block! {
     /// `light spot { }`: a point light limited to a cone.
     SPOT_LIGHT = SpotLightBlock, SpotLightAt, "light spot" {
         /// Position.
-        position: Vector [default = Light::POSITION] Range::Any;
+        position: Vector [default = Light::POSITION] Range::Coordinate;
         /// Axis of the cone; normalised.
         direction: Vector [default = Light::DIRECTION] Range::NonZero;
         /// Half-angle of the cone in degrees; 180 means no cone (OpenGL's rule).
@@ -455,9 +461,9 @@ block! {
     /// `sphere { }`
     SPHERE = SphereBlock, SphereAt, "sphere" {
         /// Centre.
-        center: Vector [required] Range::Any;
+        center: Vector [required] Range::Coordinate;
         /// Radius.
-        radius: Number [required] Range::Positive;
+        radius: Number [required] Range::Length;
         /// A declared material; without it, the default material.
         material: MaterialKind [optional] Range::Any;
     }
@@ -471,7 +477,7 @@ block! {
         /// `normal · p = offset`, with `normal` as written; not with `point`. Default 0.
         offset: Number [optional] Range::Any;
         /// A point on the plane; not with `offset`.
-        point: Vector [optional] Range::Any;
+        point: Vector [optional] Range::Coordinate;
         /// A declared material; without it, the default material.
         material: MaterialKind [optional] Range::Any;
     }
