@@ -61,22 +61,8 @@ pub fn tokens(analysis: &Analysis, encoding: Encoding) -> Vec<SemanticToken> {
         let kind = match token {
             t if t.is_keyword() => Kind::Keyword,
             Token::Number(_) | Token::Hex(_) => Kind::Number,
-            Token::Plus
-            | Token::Minus
-            | Token::Star
-            | Token::Slash
-            | Token::Percent
-            | Token::EqEq
-            | Token::NotEq
-            | Token::Less
-            | Token::LessEq
-            | Token::Greater
-            | Token::GreaterEq
-            | Token::AndAnd
-            | Token::OrOr
-            | Token::Bang
-            | Token::Eq
-            | Token::DotDot => Kind::Operator,
+            t if t.is_operator() => Kind::Operator,
+            Token::Eq | Token::DotDot => Kind::Operator,
             _ => continue,
         };
         found.push((Span::new(start, end), kind, 0));

@@ -248,6 +248,27 @@ impl Token<'_> {
         KEYWORDS.iter().any(|(_, t)| t == self)
     }
 
+    /// Whether a value must follow the token: a unary or binary operator.
+    pub fn is_operator(&self) -> bool {
+        matches!(
+            self,
+            Token::Plus
+                | Token::Minus
+                | Token::Star
+                | Token::Slash
+                | Token::Percent
+                | Token::EqEq
+                | Token::NotEq
+                | Token::Less
+                | Token::LessEq
+                | Token::Greater
+                | Token::GreaterEq
+                | Token::AndAnd
+                | Token::OrOr
+                | Token::Bang
+        )
+    }
+
     /// Keywords that begin an item (`sphere`, `for`, ...): where the parser resynchronises.
     pub fn starts_item(&self) -> bool {
         matches!(

@@ -146,7 +146,7 @@ fn unexpected<'s>(
         Expected::Value(match (prev, prev2) {
             (Some(Token::Colon), Some(Token::Ident(name))) => ValueSite::Property(name.into()),
             (Some(Token::Colon), Some(Token::Material)) => ValueSite::Material,
-            (Some(op), _) if is_operator(op) => ValueSite::Operator(op.text()),
+            (Some(op), _) if op.is_operator() => ValueSite::Operator(op.text()),
             (Some(Token::Eq), _) => ValueSite::Equals,
             _ => ValueSite::Other,
         })
@@ -193,25 +193,4 @@ fn expected_words(expected: &[String]) -> String {
         1 => words.remove(0),
         n => format!("{} or {}", words[..n - 1].join(", "), words[n - 1]),
     }
-}
-
-/// Whether a value must follow the token: a unary or binary operator.
-fn is_operator(token: Token<'_>) -> bool {
-    matches!(
-        token,
-        Token::Plus
-            | Token::Minus
-            | Token::Star
-            | Token::Slash
-            | Token::Percent
-            | Token::EqEq
-            | Token::NotEq
-            | Token::Less
-            | Token::LessEq
-            | Token::Greater
-            | Token::GreaterEq
-            | Token::AndAnd
-            | Token::OrOr
-            | Token::Bang
-    )
 }
