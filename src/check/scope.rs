@@ -8,6 +8,9 @@ use crate::check::value::Value;
 use crate::source::Span;
 use crate::syntax::ast::Ident;
 
+/// Up to this many variables in scope, a lookup scans them rather than hashing the name.
+const FEW_VARS: usize = 8;
+
 /// A variable binding.
 struct Var<'s> {
     name: &'s str,
@@ -74,8 +77,14 @@ impl<'s> Scope<'s> {
 
     /// A variable's value, marking it used.
     pub fn lookup(&mut self, name: &str) -> Lookup {
-        let at = self.index.get(name).and_then(|stack| stack.last());
-        match at.map(|&i| &mut self.vars[i as usize]) {
+        // A few variables are found faster by looking than by hashing.
+        let at = if self.vars.len() <= FEW_VARS {
+            self.vars.iter().rposition(|v| v.name == name)
+        } else {
+            let stack = self.index.get(name);
+            stack.and_then(|s| s.last()).map(|&i| i as usize)
+        };
+        match at.map(|i| &mut self.vars[i]) {
             Some(var) => {
                 var.used = true;
                 var.value.clone().map_or(Lookup::Poisoned, Lookup::Value)

@@ -158,13 +158,18 @@ pub fn scene(
     }
 }
 
+/// Up to this many points (the eye and a few lights, as most scenes have), each sphere tests
+/// them all; past it, a k-d tree of them answers in logarithmic time.
+const FEW_POINTS: usize = 16;
+
 /// For each point, the first opaque sphere that contains it: one pass over the spheres, each
-/// asking a k-d tree of the points not found yet.
+/// testing the points not found yet (through a k-d tree when there are many).
 fn opaque_spheres_containing(checked: &Checked<'_>, points: &[DVec3]) -> Vec<Option<Span>> {
     let mut found = vec![None; points.len()];
-    let mut tree = PointTree::new(points);
+    let mut tree = (points.len() > FEW_POINTS).then(|| PointTree::new(points));
+    let mut left = points.len();
     for (s, &span) in checked.spheres.iter().zip(&checked.sphere_spans) {
-        if tree.all_found() {
+        if left == 0 || tree.as_ref().is_some_and(PointTree::all_found) {
             break;
         }
         let transparency = match s.material {
@@ -179,7 +184,17 @@ fn opaque_spheres_containing(checked: &Checked<'_>, points: &[DVec3]) -> Vec<Opt
         if transparency != 0.0 {
             continue;
         }
-        tree.take_inside(s.center, s.radius, &mut |i| found[i] = Some(span));
+        match &mut tree {
+            Some(tree) => tree.take_inside(s.center, s.radius, &mut |i| found[i] = Some(span)),
+            None => {
+                for (p, f) in points.iter().zip(&mut found) {
+                    if f.is_none() && (*p - s.center).length() < s.radius {
+                        *f = Some(span);
+                        left -= 1;
+                    }
+                }
+            }
+        }
     }
     found
 }
