@@ -105,7 +105,7 @@ pub fn complete(analysis: &Analysis, offset: usize) -> Vec<CompletionItem> {
         Frame::Block(schema) => {
             let name_position = depth0
                 && (matches!(previous, Some(Token::LBrace | Token::Comma))
-                    || (on_new_line && previous.is_some_and(ends_value)));
+                    || (on_new_line && previous.is_some_and(|t| t.ends_value())));
             if name_position {
                 return properties(schema, set.last().unwrap());
             }
@@ -118,27 +118,13 @@ pub fn complete(analysis: &Analysis, offset: usize) -> Vec<CompletionItem> {
         Frame::Items { top } => match previous {
             Some(Token::Light) => light_kinds(),
             None | Some(Token::Semi | Token::LBrace | Token::RBrace) => item_keywords(top),
-            _ if on_new_line && previous.is_some_and(ends_value) && depth0 => item_keywords(top),
+            _ if on_new_line && previous.is_some_and(|t| t.ends_value()) && depth0 => {
+                item_keywords(top)
+            }
             _ => values(analysis, offset, false),
         },
         Frame::Value => values(analysis, offset, false),
     }
-}
-
-/// Whether a token can end a value (so that a new line after it starts something new).
-fn ends_value(token: Token<'_>) -> bool {
-    matches!(
-        token,
-        Token::Number(_)
-            | Token::Hex(_)
-            | Token::Ident(_)
-            | Token::True
-            | Token::False
-            | Token::Auto
-            | Token::RParen
-            | Token::RBracket
-            | Token::RBrace
-    )
 }
 
 /// Whether `offset` is inside a comment (where nothing is completed).

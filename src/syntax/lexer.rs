@@ -248,6 +248,23 @@ impl Token<'_> {
         KEYWORDS.iter().any(|(_, t)| t == self)
     }
 
+    /// Whether the token can end a value (a literal, a name, a closing bracket), so that what
+    /// follows it may start something new.
+    pub fn ends_value(&self) -> bool {
+        matches!(
+            self,
+            Token::Number(_)
+                | Token::Ident(_)
+                | Token::Hex(_)
+                | Token::True
+                | Token::False
+                | Token::Auto
+                | Token::RParen
+                | Token::RBracket
+                | Token::RBrace
+        )
+    }
+
     /// Whether a value must follow the token: a unary or binary operator.
     pub fn is_operator(&self) -> bool {
         matches!(

@@ -445,24 +445,7 @@ impl<'s> Splitter<'s> {
     /// its `;` (after `let x`, `let x =`, `1 +` or `(1, 2` more than that is missing, and the
     /// parser says what).
     fn value_ended(&self) -> bool {
-        self.equals
-            && self.parens == 0
-            && matches!(
-                self.last,
-                Some((
-                    _,
-                    Token::Number(_)
-                        | Token::Ident(_)
-                        | Token::Hex(_)
-                        | Token::True
-                        | Token::False
-                        | Token::Auto
-                        | Token::RParen
-                        | Token::RBracket
-                        | Token::RBrace,
-                    _
-                ))
-            )
+        self.equals && self.parens == 0 && self.last.is_some_and(|(_, token, _)| token.ends_value())
     }
 
     /// A property block is still open where `token` begins a new item: close it (and any
