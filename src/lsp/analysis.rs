@@ -145,7 +145,7 @@ impl Analysis {
             |item| {
                 checker.check_item(&item);
                 walk.item(&item, text.len());
-                walk.outline.push_opt(outline(&item, text));
+                walk.outline.extend(outline(&item, text));
             },
         );
         let observed = checker.take_observed();
@@ -187,7 +187,7 @@ impl Analysis {
             calls,
             constants,
             light_kinds,
-            outline: outline.0,
+            outline,
             values,
             source,
         }
@@ -250,16 +250,6 @@ impl Analysis {
     }
 }
 
-/// The outline under construction (a wrapper for pushing optional entries).
-#[derive(Default)]
-struct OutlineList(Vec<Outline>);
-
-impl OutlineList {
-    fn push_opt(&mut self, entry: Option<Outline>) {
-        self.0.extend(entry);
-    }
-}
-
 /// The walk over the items that finds definitions and uses, with the variables in scope.
 struct Walk<'s> {
     text: &'s str,
@@ -269,7 +259,7 @@ struct Walk<'s> {
     calls: Vec<(Span, &'static Builtin)>,
     constants: Vec<Span>,
     light_kinds: Vec<Span>,
-    outline: OutlineList,
+    outline: Vec<Outline>,
     /// The variables in scope, innermost last: (name, definition).
     scopes: Vec<Vec<(&'s str, usize)>>,
     /// Names that are not variables where they are used: materials, resolved at the end
@@ -287,7 +277,7 @@ impl<'s> Walk<'s> {
             calls: Vec::new(),
             constants: Vec::new(),
             light_kinds: Vec::new(),
-            outline: OutlineList::default(),
+            outline: Vec::new(),
             scopes: vec![Vec::new()],
             unresolved: Vec::new(),
         }
