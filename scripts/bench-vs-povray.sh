@@ -45,7 +45,10 @@ for m in model1 model2; do
 
   echo "== $m: render phase (median of $runs, the two programs alternating)"
   for _ in $(seq "$runs"); do
-    rq_run --stats 2>&1 | sed -n 's/.*render \([0-9.]*\) s (\([0-9.]*\) Mrays.*/rayq \1 \2/p'
+    # The render phase is preparation (the BVH) plus tracing, as POV-Ray's trace time holds both.
+    rq_run --stats 2>&1 |
+      sed -n 's/.*prepare \([0-9.]*\) s, trace \([0-9.]*\) s (\([0-9.]*\) Mrays.*/\1 \2 \3/p' |
+      awk '{printf "rayq %.3f %s\n", $1 + $2, $3}'
     pv_run 2>&1 | sed -n 's/.*Trace Time.*(\([0-9.]*\) seconds).*/povray \1/p'
   done >"$out/render.txt"
   rq=$(awk '$1=="rayq"{print $2, $3}' "$out/render.txt" | median)

@@ -20,8 +20,13 @@ pub const MAX_COORDINATE: f64 = 1e18;
 /// render in any useful time); `--max-lights` raises it.
 pub const MAX_LIGHTS: u64 = 100_000;
 
-/// The largest image width or height. 16384² pixels of f32 RGB is already 3 GiB.
-pub const MAX_DIMENSION: u32 = 16384;
+/// The largest image width or height. `rayq render` renders in bands, so memory does not grow
+/// with the image; 32768² pixels is 1 Gi pixels, a 3 GiB PNG at the least.
+pub const MAX_DIMENSION: u32 = 32768;
+
+/// The largest preview width or height in the viewer, which holds the whole film (12 bytes a
+/// pixel): 16384² is 3 GiB.
+pub const MAX_VIEW_DIMENSION: u32 = 16384;
 
 /// The most samples per pixel.
 pub const MAX_SAMPLES: u32 = 4096;

@@ -29,6 +29,26 @@ pub struct Scene {
     pub lights: Vec<Light>,
 }
 
+impl Scene {
+    /// A fingerprint of everything that decides the pixels: the XXH3-128 hash of the scene's
+    /// debug form, which prints every field (a field added later is included without being
+    /// named here) and every number exactly (Rust prints floats in their shortest round-trip
+    /// form). Parts of a frame merge only if their fingerprints agree.
+    pub fn fingerprint(&self) -> u128 {
+        struct Hashing(xxhash_rust::xxh3::Xxh3);
+        impl std::fmt::Write for Hashing {
+            fn write_str(&mut self, s: &str) -> std::fmt::Result {
+                self.0.update(s.as_bytes());
+                Ok(())
+            }
+        }
+        let mut hashing = Hashing(xxhash_rust::xxh3::Xxh3::new());
+        // Writing into the hasher cannot fail.
+        let _ = std::fmt::Write::write_fmt(&mut hashing, format_args!("{self:?}"));
+        hashing.0.digest128()
+    }
+}
+
 /// Render settings: the scene's `render { }` block with defaults filled in; CLI flags override it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {

@@ -421,11 +421,11 @@ fn fmt_refuses_files_with_syntax_errors() {
     assert_eq!(std::fs::read_to_string(&tidy).unwrap(), FORMATTED);
 }
 
-/// Under an address-space limit, a film too large for it is "not enough memory", exit 2, and
-/// a thousand threads asked for start no more than the machine can use: never an abort.
+/// Under an address-space limit, a thousand threads asked for start no more than the machine
+/// can use: never an abort. (A frame larger than memory renders in bands: `parts.rs`.)
 #[cfg(target_os = "linux")]
 #[test]
-fn memory_limits_give_exit_2_not_an_abort() {
+fn many_threads_under_a_memory_limit_do_not_abort() {
     let dir = tempfile::tempdir().unwrap();
     let scene_path = dir.path().join("one.scene");
     std::fs::write(&scene_path, SMALL).unwrap();
@@ -442,11 +442,6 @@ fn memory_limits_give_exit_2_not_an_abort() {
             .output()
             .unwrap()
     };
-    let big = run("--width 16384 --height 16384");
-    let err = String::from_utf8_lossy(&big.stderr);
-    assert_eq!(big.status.code(), Some(2), "{err}");
-    assert!(err.contains("not enough memory"), "{err}");
-    assert!(!out.exists());
     let threads = run("--width 640 --height 480 --threads 1000");
     assert_eq!(
         threads.status.code(),

@@ -440,15 +440,17 @@ fn progress_reports_and_stats_add_up() {
 #[test]
 fn film_mismatch_is_an_error() {
     let scene = model1(16, 12);
-    let film = Film::new(8, 8, 1);
-    let r = render::render(
-        &scene,
-        &RenderOptions::default(),
-        &film,
-        &AtomicBool::new(false),
-        &|_| {},
-    );
-    assert_eq!(r, Err(RenderError::FilmMismatch));
+    // Wider than the frame; the scene's sample count is 1.
+    for film in [Film::new(32, 8, 1), Film::new(16, 12, 2)] {
+        let r = render::render(
+            &scene,
+            &RenderOptions::default(),
+            &film,
+            &AtomicBool::new(false),
+            &|_| {},
+        );
+        assert_eq!(r, Err(RenderError::FilmMismatch));
+    }
 }
 
 #[test]

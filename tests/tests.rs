@@ -10,6 +10,7 @@ mod language;
 mod lsp;
 mod numerics;
 mod parse;
+mod parts;
 mod render;
 mod robust;
 mod scenes;

@@ -3,6 +3,7 @@
 
 mod check;
 mod fmt;
+mod merge;
 mod render;
 #[cfg(feature = "viewer")]
 mod view;
@@ -35,8 +36,10 @@ pub struct Args {
 enum Command {
     /// Check scene files and print every problem found.
     Check(CheckArgs),
-    /// Render a scene to an image file.
+    /// Render a scene, or a part of its frame, to an image file.
     Render(render::RenderArgs),
+    /// Join parts of a frame rendered with `render --tile` or `--region` into the frame.
+    Merge(merge::MergeArgs),
     /// Rewrite scene files in the canonical layout, keeping every comment.
     Fmt(FmtArgs),
     /// Run the language server on standard input and output (for editors).
@@ -192,6 +195,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io<'_>) -> u8 {
     match args.command {
         Command::Check(args) => check::run(&args, io),
         Command::Fmt(args) => fmt::run(&args, io),
+        Command::Merge(args) => merge::run(&args, io),
         Command::Lsp => match crate::lsp::run_stdio() {
             Ok(()) => EXIT_OK,
             Err(e) => {

@@ -9,8 +9,10 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use super::{EXIT_OK, EXIT_SCENE_ERRORS, EXIT_USAGE, FrontArgs, Io};
 use crate::diag::render_all_human;
 use crate::limits::{MAX_DEPTH, MAX_DIMENSION, MAX_QUEUE_CAPACITY, MAX_SAMPLES, MAX_THREADS};
-use crate::render::output::{Format, write_image};
-use crate::render::{Film, Progress, RayStats, RenderOptions};
+use crate::render::bands::RenderedBands;
+use crate::render::output::{Format, ImageHeader, OutputError, PartTag, write_bands};
+use crate::render::region::{PartIndex, Region};
+use crate::render::{Progress, RayStats, RenderOptions};
 use crate::scene::{Epsilon, Scene};
 
 /// `rayq render`
@@ -58,6 +60,13 @@ pub struct RenderArgs {
     /// Turn off refraction rays.
     #[arg(long)]
     no_refractions: bool,
+    /// Render only part I of N of the frame (I from 0): whole rows, as equal as can be. Write
+    /// parts as `.exr` and join them with `rayq merge`.
+    #[arg(long, value_name = "I/N", conflicts_with = "region")]
+    tile: Option<PartIndex>,
+    /// Render only the pixels X0 ≤ x < X1, Y0 ≤ y < Y1 of the frame.
+    #[arg(long, value_name = "X0,Y0,X1,Y1")]
+    region: Option<Region>,
     /// Print ray counts by kind, times and Mrays/s.
     #[arg(long)]
     stats: bool,
@@ -152,22 +161,34 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
         queue_capacity: args.queue_capacity as usize,
         ..RenderOptions::default()
     };
-    let film = match Film::try_for_scene(&scene) {
-        Ok(film) => film,
+    let (width, height) = (scene.settings.width, scene.settings.height);
+    let window = match (args.tile, args.region) {
+        (Some(part), _) => Region::part(part.index, part.count, width, height),
+        (None, Some(region)) => region.checked(width, height),
+        (None, None) => Ok(Region::frame(width, height)),
+    };
+    let window = match window {
+        Ok(window) => window,
         Err(e) => {
-            super::io_error(
-                io,
-                &format!(
-                    "cannot render {}×{}: {e}",
-                    scene.settings.width, scene.settings.height
-                ),
-            );
+            super::io_error(io, &e.to_string());
             return EXIT_USAGE;
         }
     };
-    let pixels = u64::from(scene.settings.width) * u64::from(scene.settings.height);
+    let format = Format::from_path(&args.output).unwrap_or(Format::Png);
+    // Every EXR says what it was rendered from, so that any of them can be merged.
+    let tag = (format == Format::Exr).then(|| PartTag {
+        scene: format!("{:032x}", scene.fingerprint()),
+        version: env!("CARGO_PKG_VERSION").to_owned(),
+        samples: scene.settings.samples.max(1),
+    });
+    let header = ImageHeader {
+        frame: (width, height),
+        window,
+        tag,
+    };
     let bar = if progress_bar && !args.quiet {
-        let bar = ProgressBar::with_draw_target(Some(pixels), ProgressDrawTarget::stderr());
+        let bar =
+            ProgressBar::with_draw_target(Some(window.pixels()), ProgressDrawTarget::stderr());
         if let Ok(style) =
             ProgressStyle::with_template("{bar:40} {percent:>3}%  {elapsed_precise} eta {eta}")
         {
@@ -178,26 +199,24 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
         ProgressBar::hidden()
     };
     let report = |p: &Progress| bar.set_position(p.pixels_done);
-    let render_start = Instant::now();
-    let stats = crate::render::render(&scene, &options, &film, &AtomicBool::new(false), &report);
-    let render_time = render_start.elapsed();
-    bar.finish_and_clear();
-    let stats = match stats {
-        Ok(stats) => stats,
-        Err(err) => {
-            super::io_error(io, &format!("render failed: {err}"));
-            return EXIT_USAGE;
-        }
-    };
+    let prepare_start = Instant::now();
+    let prepared = crate::render::prepare(&scene);
+    let prepare_time = prepare_start.elapsed();
+    let cancel = AtomicBool::new(false);
+    let mut bands = RenderedBands::new(&prepared, window, &options, &cancel, &report);
     let write_start = Instant::now();
-    if let Err(err) = write_image(&film, &args.output) {
-        super::io_error(
-            io,
-            &format!("cannot write `{}`: {err}", args.output.display()),
-        );
+    let written = write_bands(&args.output, format, &header, &mut bands);
+    let write_time = write_start.elapsed().saturating_sub(bands.render_time);
+    bar.finish_and_clear();
+    if let Err(err) = written {
+        let message = match err {
+            OutputError::Render(err) => format!("render failed: {err}"),
+            err => format!("cannot write `{}`: {err}", args.output.display()),
+        };
+        super::io_error(io, &message);
         return EXIT_USAGE;
     }
-    let write_time = write_start.elapsed();
+    let stats = bands.stats;
     if stats.over_budget > 0 {
         let _ = writeln!(
             io.stderr,
@@ -208,22 +227,36 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
         );
     }
     if args.stats {
-        let _ = write!(
-            io.stderr,
-            "{}",
-            stats_text(&stats, render_time, write_time, started.elapsed())
-        );
+        let times = Times {
+            prepare: prepare_time,
+            trace: bands.render_time,
+            write: write_time,
+            total: started.elapsed(),
+        };
+        let _ = write!(io.stderr, "{}", stats_text(&stats, &times));
     }
     EXIT_OK
 }
 
+/// Where a render's time went.
+struct Times {
+    /// Preparing the scene: camera-relative geometry and the BVH.
+    prepare: Duration,
+    /// Tracing rays into the film.
+    trace: Duration,
+    /// Encoding and writing the image.
+    write: Duration,
+    /// From start to end, reading and checking the scene included.
+    total: Duration,
+}
+
 /// The `--stats` report.
-fn stats_text(stats: &RayStats, render: Duration, write: Duration, total: Duration) -> String {
-    let mrays = stats.total() as f64 / render.as_secs_f64().max(1e-9) / 1e6;
+fn stats_text(stats: &RayStats, t: &Times) -> String {
+    let mrays = stats.total() as f64 / t.trace.as_secs_f64().max(1e-9) / 1e6;
     format!(
         "rays: {} eye, {} reflection, {} refraction, {} light ({} blocked), {} cut off, {} over \
          the budget; {} in all\n\
-         time: render {:.3} s ({mrays:.1} Mrays/s), write {:.3} s, total {:.3} s\n",
+         time: prepare {:.3} s, trace {:.3} s ({mrays:.1} Mrays/s), write {:.3} s, total {:.3} s\n",
         stats.eye,
         stats.reflection,
         stats.refraction,
@@ -232,8 +265,9 @@ fn stats_text(stats: &RayStats, render: Duration, write: Duration, total: Durati
         stats.cut_off,
         stats.over_budget,
         stats.total(),
-        render.as_secs_f64(),
-        write.as_secs_f64(),
-        total.as_secs_f64(),
+        t.prepare.as_secs_f64(),
+        t.trace.as_secs_f64(),
+        t.write.as_secs_f64(),
+        t.total.as_secs_f64(),
     )
 }

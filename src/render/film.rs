@@ -13,6 +13,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use glam::Vec3;
 use rayon::prelude::*;
 
+use super::region::Region;
 use crate::scene::Scene;
 
 /// Fixed-point units per unit of radiance.
@@ -27,14 +28,13 @@ pub fn to_fixed(x: f32) -> u64 {
     ((f64::from(x) * FIXED_ONE + 0.5) as i64).max(0) as u64
 }
 
-/// A frame buffer of `width × height` pixels with `samples` samples per pixel.
+/// A frame buffer for a window of the frame (often all of it) with `samples` samples per pixel.
 #[derive(Debug)]
 pub struct Film {
-    width: u32,
-    height: u32,
+    window: Region,
     samples: u32,
-    /// Per pixel, row-major from the top-left, three channel values (f32 bits): the sums
-    /// published so far over the sample count.
+    /// Per pixel of the window, row-major from its top-left, three channel values (f32 bits):
+    /// the sums published so far over the sample count.
     values: Vec<AtomicU32>,
 }
 
@@ -122,17 +122,21 @@ impl Film {
 
     /// An empty (black) film, or [`OutOfMemory`] if its buffer cannot be had.
     pub fn try_new(width: u32, height: u32, samples: u32) -> Result<Self, OutOfMemory> {
+        Film::try_for_window(Region::frame(width, height), samples)
+    }
+
+    /// An empty film for `window` of the frame (in frame coordinates), or [`OutOfMemory`].
+    pub fn try_for_window(window: Region, samples: u32) -> Result<Self, OutOfMemory> {
         let too_large = OutOfMemory {
-            bytes: 12u64.saturating_mul(u64::from(width) * u64::from(height)),
+            bytes: 12u64.saturating_mul(window.pixels()),
         };
-        let n = (width as usize)
-            .checked_mul(height as usize)
+        let n = (window.width() as usize)
+            .checked_mul(window.height() as usize)
             .and_then(|p| p.checked_mul(3))
             .ok_or(too_large)?;
         let values = try_buffer(n, |v| v.extend((0..n).map(|_| AtomicU32::new(0))))?;
         Ok(Film {
-            width,
-            height,
+            window,
             samples: samples.max(1),
             values,
         })
@@ -153,14 +157,19 @@ impl Film {
         Film::try_new(s.width, s.height, s.samples)
     }
 
-    /// Width in pixels.
+    /// Width of the window in pixels.
     pub fn width(&self) -> u32 {
-        self.width
+        self.window.width()
     }
 
-    /// Height in pixels.
+    /// Height of the window in pixels.
     pub fn height(&self) -> u32 {
-        self.height
+        self.window.height()
+    }
+
+    /// The part of the frame the film holds, in frame coordinates.
+    pub fn window(&self) -> Region {
+        self.window
     }
 
     /// Samples per pixel the film divides by.
@@ -169,10 +178,12 @@ impl Film {
     }
 
     /// Publishes a worker's private sums for a rectangle of pixels: `sums` holds `w × h` pixels,
-    /// three channels each, for the rectangle whose top-left pixel is `(x0, y0)`.
+    /// three channels each, for the rectangle whose top-left pixel is `(x0, y0)` of the frame,
+    /// which lies inside the window.
     pub(crate) fn publish(&self, x0: u32, y0: u32, w: u32, sums: &[u64]) {
-        let stride = 3 * self.width as usize;
+        let stride = 3 * self.width() as usize;
         let scale = 1.0 / (FIXED_ONE * f64::from(self.samples));
+        let (x0, y0) = (x0 - self.window.x0, y0 - self.window.y0);
         for (row, chunk) in sums.chunks_exact(3 * w as usize).enumerate() {
             let start = (y0 as usize + row) * stride + 3 * x0 as usize;
             for (dst, &v) in self.values[start..start + chunk.len()].iter().zip(chunk) {
@@ -214,8 +225,8 @@ impl Film {
     /// The current image as an [`Image`].
     pub fn to_image(&self) -> Image {
         Image {
-            width: self.width,
-            height: self.height,
+            width: self.width(),
+            height: self.height(),
             rgb: self.to_rgb_f32(),
         }
     }
@@ -294,5 +305,26 @@ mod tests {
         assert_eq!(at(1, 1), &[0.5, 0.25, 0.125]);
         assert_eq!(at(2, 2), &[1.0, 1.0, 1.0]);
         assert_eq!(at(0, 0), &[0.0, 0.0, 0.0]);
+    }
+
+    /// A window's film takes frame coordinates and holds only its own pixels.
+    #[test]
+    fn a_window_is_addressed_in_frame_coordinates() {
+        let window = Region {
+            x0: 10,
+            y0: 20,
+            x1: 13,
+            y1: 22,
+        };
+        let film = Film::try_for_window(window, 1).unwrap();
+        assert_eq!((film.width(), film.height()), (3, 2));
+        let mut t = TileSums::default();
+        t.reset(1);
+        t.add(0, Vec3::new(0.25, 0.5, 1.0));
+        film.publish(12, 21, 1, &t.sums);
+        let rgb = film.to_rgb_f32();
+        assert_eq!(rgb.len(), 3 * 6);
+        assert_eq!(&rgb[15..18], &[0.25, 0.5, 1.0]);
+        assert!(rgb[..15].iter().all(|&v| v == 0.0));
     }
 }

@@ -22,10 +22,10 @@ use super::media::MediaStack;
 use super::optics::{reflect, refract};
 use super::prepared::{NO_OBJECT, PreparedScene, Shadow};
 use super::queue::RingQueue;
+use super::region::Region;
 use super::spawn::{SHADOW_T_FACTOR, spawn_origin};
 use super::sphere::SurfacePoint;
 use super::{Progress, RayStats, RenderError, RenderOptions};
-use crate::scene::Scene;
 
 /// Tile edge in pixels. Fixed (never derived from the thread count) so the work split, and with
 /// it every ray, is the same for any number of threads; 32 is small enough to balance 2–16
@@ -77,7 +77,7 @@ struct LightRay {
     pixel: u32,
 }
 
-/// A rectangle of pixels.
+/// A rectangle of pixels: a tile of the fixed grid, clipped to the film's window.
 #[derive(Clone, Copy, Debug)]
 struct Tile {
     x0: u32,
@@ -107,30 +107,29 @@ impl Shared<'_> {
     }
 }
 
-/// The entry point behind [`super::render`].
+/// The entry point behind [`super::render_prepared`]: renders the film's window.
 pub(crate) fn render(
-    scene: &Scene,
+    prepared: &PreparedScene,
     options: &RenderOptions,
     film: &Film,
     cancel: &AtomicBool,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> Result<RayStats, RenderError> {
-    let s = &scene.settings;
-    if film.width() != s.width || film.height() != s.height || film.samples() != s.samples.max(1) {
+    let (width, height) = prepared.frame;
+    if film.samples() != prepared.samples || !Region::frame(width, height).contains(&film.window())
+    {
         return Err(RenderError::FilmMismatch);
     }
-    let prepared = PreparedScene::new(scene);
-    let mut tiles = Vec::new();
-    for y0 in (0..s.height).step_by(TILE as usize) {
-        for x0 in (0..s.width).step_by(TILE as usize) {
-            tiles.push(Tile {
-                x0,
-                y0,
-                w: TILE.min(s.width - x0),
-                h: TILE.min(s.height - y0),
-            });
-        }
-    }
+    let tiles: Vec<Tile> = film
+        .window()
+        .tiles()
+        .map(|t| Tile {
+            x0: t.x0,
+            y0: t.y0,
+            w: t.width(),
+            h: t.height(),
+        })
+        .collect();
     let shared = Shared {
         film,
         cancel,
@@ -138,7 +137,7 @@ pub(crate) fn render(
         progress_every: options.progress_every.max(1),
         rays_done: AtomicU64::new(0),
         pixels_done: AtomicU64::new(0),
-        pixels_total: u64::from(s.width) * u64::from(s.height),
+        pixels_total: film.window().pixels(),
     };
     // No more workers than tiles, nor than four per core: a worker beyond those only costs its
     // stack, and under a memory limit a thousand such stacks are what fails (in the thread's
@@ -154,14 +153,14 @@ pub(crate) fn render(
         .stack_size(WORKER_STACK)
         .build()
         .map_err(|e| RenderError::ThreadPool(e.to_string()))?;
-    let samples = s.samples.max(1);
+    let samples = prepared.samples;
     // One worker (one pair of queues) per thread, taking the next tile until none is left. A
     // tile's pixels depend only on the tile, so which thread renders it does not matter. A
     // broadcast makes each worker, and allocates its queues, once per thread, where rayon's
     // adaptive splitting would make one per split.
     let next_tile = AtomicUsize::new(0);
     let per_thread = pool.broadcast(|_| {
-        let mut worker = Worker::new(&prepared, &shared, options.queue_capacity, samples);
+        let mut worker = Worker::new(prepared, &shared, options.queue_capacity, samples);
         let mut stats = RayStats::default();
         while let Some(tile) = tiles.get(next_tile.fetch_add(1, Ordering::Relaxed)) {
             stats += worker.render_tile(*tile)?;

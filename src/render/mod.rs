@@ -12,6 +12,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 #![warn(missing_docs)]
 
+pub mod bands;
 pub mod budget;
 pub mod bvh;
 pub mod camera;
@@ -19,12 +20,14 @@ pub mod film;
 pub mod integrator;
 pub mod light;
 pub mod media;
+pub mod merge;
 pub mod optics;
 pub mod output;
 pub mod plane;
 pub mod prepared;
 pub mod queue;
 pub mod reference;
+pub mod region;
 pub mod spawn;
 pub mod sphere;
 
@@ -35,6 +38,8 @@ use std::sync::atomic::AtomicBool;
 use crate::scene::Scene;
 
 pub use film::{Film, Image};
+pub use prepared::PreparedScene;
+pub use region::Region;
 
 /// How the renderer runs; what it renders comes from [`Scene::settings`].
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -123,7 +128,7 @@ impl AddAssign for RayStats {
 pub enum RenderError {
     /// The cancel flag was raised; the film holds a partial image.
     Cancelled,
-    /// The film's size or sample count differs from the scene's settings.
+    /// The film's sample count differs from the scene's, or its window leaves the frame.
     FilmMismatch,
     /// The worker thread pool could not be started.
     ThreadPool(String),
@@ -136,10 +141,7 @@ impl fmt::Display for RenderError {
         match self {
             RenderError::Cancelled => write!(f, "rendering was cancelled"),
             RenderError::FilmMismatch => {
-                write!(
-                    f,
-                    "the film does not match the scene's width, height and samples"
-                )
+                write!(f, "the film does not match the scene's frame and samples")
             }
             RenderError::ThreadPool(e) => write!(f, "cannot start the render threads: {e}"),
             RenderError::OutOfMemory(e) => write!(f, "{e}"),
@@ -149,7 +151,8 @@ impl fmt::Display for RenderError {
 
 impl std::error::Error for RenderError {}
 
-/// Renders `scene` into `film` with the ray-queue renderer.
+/// Renders `scene` into `film` with the ray-queue renderer: [`prepare`], then
+/// [`render_prepared`].
 ///
 /// `film` must come from [`Film::for_scene`] (or match its width, height and samples) and may be
 /// read from other threads while this runs. `cancel` is polled every few hundred rays;
@@ -162,7 +165,26 @@ pub fn render(
     cancel: &AtomicBool,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> Result<RayStats, RenderError> {
-    integrator::render(scene, options, film, cancel, progress)
+    integrator::render(&prepare(scene), options, film, cancel, progress)
+}
+
+/// The scene in the renderer's form: camera-relative f32 geometry and its BVH. Built once, it
+/// renders any number of windows of the frame.
+pub fn prepare(scene: &Scene) -> PreparedScene {
+    PreparedScene::new(scene)
+}
+
+/// Renders the window `film` holds (any rectangle of the frame, from
+/// [`Film::try_for_window`] with the scene's samples) as [`render`] does. Each pixel comes out
+/// exactly as in a render of the whole frame.
+pub fn render_prepared(
+    prepared: &PreparedScene,
+    options: &RenderOptions,
+    film: &Film,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<RayStats, RenderError> {
+    integrator::render(prepared, options, film, cancel, progress)
 }
 
 /// Renders `scene` to a linear, unclamped f32 RGB image (no cancel, no progress reports).

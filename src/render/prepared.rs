@@ -173,6 +173,10 @@ pub struct PreparedScene {
     pub reflections: bool,
     /// Refractions toggle.
     pub refractions: bool,
+    /// The frame's width and height in pixels.
+    pub frame: (u32, u32),
+    /// Samples per pixel (at least 1).
+    pub samples: u32,
 }
 
 impl PreparedScene {
@@ -301,6 +305,8 @@ impl PreparedScene {
             shadows: s.shadows,
             reflections: s.reflections,
             refractions: s.refractions,
+            frame: (s.width, s.height),
+            samples: s.samples.max(1),
         };
         prepared.eye_media = prepared.media_at_eye();
         prepared

@@ -15,7 +15,7 @@ use super::reload::{Loaded, Problem, SceneFile, Watcher};
 use super::state::{Scale, Settings};
 use crate::CompileOptions;
 use crate::diag::Style;
-use crate::limits::{MAX_DEPTH, MAX_DIMENSION, MAX_SAMPLES};
+use crate::limits::{MAX_DEPTH, MAX_SAMPLES, MAX_VIEW_DIMENSION};
 use crate::render::RenderOptions;
 use crate::render::output::write_image;
 use crate::scene::{Camera, RenderSettings};
@@ -369,12 +369,12 @@ impl ViewerApp {
             row(
                 ui,
                 "Width",
-                DragValue::new(&mut s.width).range(1..=MAX_DIMENSION),
+                DragValue::new(&mut s.width).range(1..=MAX_VIEW_DIMENSION),
             );
             row(
                 ui,
                 "Height",
-                DragValue::new(&mut s.height).range(1..=MAX_DIMENSION),
+                DragValue::new(&mut s.height).range(1..=MAX_VIEW_DIMENSION),
             );
         });
         ui.horizontal(|ui| {

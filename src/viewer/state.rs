@@ -1,6 +1,6 @@
 //! The viewer's render settings: what the "Raytracer" panel edits, as plain data.
 
-use crate::limits::{MAX_DEPTH, MAX_DIMENSION, MAX_SAMPLES};
+use crate::limits::{MAX_DEPTH, MAX_SAMPLES, MAX_VIEW_DIMENSION};
 use crate::scene::{Camera, Epsilon, FIXED_EPSILON, RenderSettings, Scene};
 
 /// How much smaller than the chosen resolution the preview renders.
@@ -105,10 +105,10 @@ impl Settings {
     }
 
     /// The size of the image actually rendered: the chosen size divided by the scale, each
-    /// side clamped to `1..=MAX_DIMENSION`.
+    /// side clamped to `1..=MAX_VIEW_DIMENSION`.
     pub fn render_size(&self) -> (u32, u32) {
         let d = self.scale.divisor();
-        let side = |v: u32| (v.clamp(1, MAX_DIMENSION) / d).max(1);
+        let side = |v: u32| (v.clamp(1, MAX_VIEW_DIMENSION) / d).max(1);
         (side(self.width), side(self.height))
     }
 
@@ -195,6 +195,6 @@ mod tests {
         assert_eq!(r.samples, 1);
         assert_eq!(r.cutoff, file.cutoff);
         assert_eq!(r.epsilon, Epsilon::Fixed(0.0));
-        assert!(r.width <= MAX_DIMENSION);
+        assert!(r.width <= MAX_VIEW_DIMENSION);
     }
 }

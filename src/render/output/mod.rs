@@ -1,18 +1,19 @@
-//! Writing images: PNG, PPM, EXR and HDR by extension, atomically (temporary file + rename).
+//! Writing images: PNG, PPM, EXR and HDR by extension, atomically (temporary file + rename),
+//! band by band as they are rendered, so a poster needs memory for one band, not the frame.
+
+mod encode;
+pub mod exr;
 
 use std::borrow::Cow;
 use std::fmt;
-use std::fs::File;
-use std::io::{self, BufWriter};
+use std::io;
 use std::path::{Path, PathBuf};
 
-use image::codecs::hdr::HdrEncoder;
-use image::codecs::openexr::OpenExrEncoder;
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
-use image::{ExtendedColorType, ImageEncoder, ImageError, Rgb};
+use image::ImageError;
 
-use super::film::{Film, Image, OutOfMemory, try_buffer};
+use super::RenderError;
+use super::film::{Film, Image, OutOfMemory};
+use super::region::Region;
 
 /// The output formats, chosen by file extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -49,9 +50,13 @@ pub enum OutputError {
     /// Creating, writing or renaming the file failed.
     Io(io::Error),
     /// The encoder failed.
-    Encode(ImageError),
+    Encode(String),
     /// A buffer of the image's size could not be had.
     OutOfMemory(OutOfMemory),
+    /// Rendering the pixels failed.
+    Render(RenderError),
+    /// A part of a frame could not be read, or does not fit with the others.
+    Part(String),
 }
 
 impl fmt::Display for OutputError {
@@ -65,6 +70,8 @@ impl fmt::Display for OutputError {
             OutputError::Io(e) => write!(f, "{e}"),
             OutputError::Encode(e) => write!(f, "cannot encode the image: {e}"),
             OutputError::OutOfMemory(e) => write!(f, "{e}"),
+            OutputError::Render(e) => write!(f, "{e}"),
+            OutputError::Part(e) => f.write_str(e),
         }
     }
 }
@@ -72,9 +79,11 @@ impl fmt::Display for OutputError {
 impl std::error::Error for OutputError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
-            OutputError::UnknownExtension(_) => None,
+            OutputError::UnknownExtension(_) | OutputError::Part(_) | OutputError::Encode(_) => {
+                None
+            }
+            OutputError::Render(e) => Some(e),
             OutputError::Io(e) => Some(e),
-            OutputError::Encode(e) => Some(e),
             OutputError::OutOfMemory(e) => Some(e),
         }
     }
@@ -92,19 +101,25 @@ impl From<OutOfMemory> for OutputError {
     }
 }
 
-impl From<ImageError> for OutputError {
-    fn from(e: ImageError) -> Self {
-        OutputError::Encode(e)
+impl From<RenderError> for OutputError {
+    fn from(e: RenderError) -> Self {
+        match e {
+            RenderError::OutOfMemory(e) => OutputError::OutOfMemory(e),
+            e => OutputError::Render(e),
+        }
     }
 }
 
-/// Something [`write_image`] can write: an [`Image`], or a [`Film`] directly (which skips
-/// copying the whole picture into an intermediate f32 image for 8-bit formats).
+impl From<ImageError> for OutputError {
+    fn from(e: ImageError) -> Self {
+        OutputError::Encode(e.to_string())
+    }
+}
+
+/// Something [`write_image`] can write: an [`Image`], or a [`Film`] directly.
 pub trait Picture {
     /// Width and height in pixels.
     fn size(&self) -> (u32, u32);
-    /// 8-bit RGB, clamped to [0, 1], no gamma.
-    fn rgb8(&self) -> Result<Vec<u8>, OutOfMemory>;
     /// Linear RGB, unclamped.
     fn rgb_f32(&self) -> Result<Cow<'_, [f32]>, OutOfMemory>;
 }
@@ -112,12 +127,6 @@ pub trait Picture {
 impl Picture for Image {
     fn size(&self) -> (u32, u32) {
         (self.width, self.height)
-    }
-
-    fn rgb8(&self) -> Result<Vec<u8>, OutOfMemory> {
-        try_buffer(self.rgb.len(), |out| {
-            out.extend(self.rgb.iter().map(|&v| crate::render::film::to_u8(v)))
-        })
     }
 
     fn rgb_f32(&self) -> Result<Cow<'_, [f32]>, OutOfMemory> {
@@ -130,12 +139,67 @@ impl Picture for Film {
         (self.width(), self.height())
     }
 
-    fn rgb8(&self) -> Result<Vec<u8>, OutOfMemory> {
-        self.try_to_rgb8()
-    }
-
     fn rgb_f32(&self) -> Result<Cow<'_, [f32]>, OutOfMemory> {
         self.try_to_rgb_f32().map(Cow::Owned)
+    }
+}
+
+/// What an image file holds: a window of a frame, and for a part of a frame what it was
+/// rendered from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ImageHeader {
+    /// The whole frame's width and height (an EXR's display window).
+    pub frame: (u32, u32),
+    /// The pixels the file holds (an EXR's data window); other formats hold only these.
+    pub window: Region,
+    /// What the pixels were rendered from, written into an EXR as attributes.
+    pub tag: Option<PartTag>,
+}
+
+impl ImageHeader {
+    /// A whole image of `width × height` pixels, untagged.
+    pub fn whole(width: u32, height: u32) -> Self {
+        ImageHeader {
+            frame: (width, height),
+            window: Region::frame(width, height),
+            tag: None,
+        }
+    }
+}
+
+/// What a part of a frame was rendered from: parts merge only if these agree.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PartTag {
+    /// [`crate::scene::Scene::fingerprint`] in hex: the lowered scene with every setting that
+    /// changes pixels.
+    pub scene: String,
+    /// The rayq version that rendered it.
+    pub version: String,
+    /// Samples per pixel.
+    pub samples: u32,
+}
+
+/// The pixels of an image's window, delivered band by band from the top: each band is whole
+/// rows of the window, linear RGB f32, three floats per pixel.
+pub trait BandSource {
+    /// The next band and its rows (in frame coordinates, the window's full width), or `None`
+    /// after the last.
+    fn next_band(&mut self) -> Result<Option<(Region, &[f32])>, OutputError>;
+}
+
+/// One band: all of a [`Picture`].
+struct Whole<'a> {
+    window: Region,
+    rgb: Cow<'a, [f32]>,
+    delivered: bool,
+}
+
+impl BandSource for Whole<'_> {
+    fn next_band(&mut self) -> Result<Option<(Region, &[f32])>, OutputError> {
+        if std::mem::replace(&mut self.delivered, true) {
+            return Ok(None);
+        }
+        Ok(Some((self.window, &self.rgb)))
     }
 }
 
@@ -148,33 +212,53 @@ pub fn write_image(picture: &impl Picture, path: &Path) -> Result<(), OutputErro
     let format =
         Format::from_path(path).ok_or_else(|| OutputError::UnknownExtension(path.to_owned()))?;
     // The data is made and checked before the file is created, so a bad picture leaves nothing.
-    let size = picture.size();
-    let data = match format {
-        Format::Png | Format::Ppm => Data::Rgb8(picture.rgb8()?),
-        Format::Exr | Format::Hdr => Data::RgbF32(picture.rgb_f32()?),
+    let (w, h) = picture.size();
+    let rgb = picture.rgb_f32()?;
+    check_len(rgb.len(), Region::frame(w, h))?;
+    let header = ImageHeader::whole(w, h);
+    let mut source = Whole {
+        window: header.window,
+        rgb,
+        delivered: false,
     };
-    check_len(data.len(), size)?;
-    crate::atomic::write_file(path, |out| encode(&data, format, size, out))
+    write_bands(path, format, &header, &mut source)
 }
 
-/// An image's pixels, as a format takes them.
-enum Data<'a> {
-    Rgb8(Vec<u8>),
-    RgbF32(Cow<'a, [f32]>),
+/// Writes the image `source` delivers to `path`, band by band, atomically as [`write_image`]
+/// does: memory is one band (plus what the encoder keeps), whatever the image's size.
+pub fn write_bands(
+    path: &Path,
+    format: Format,
+    header: &ImageHeader,
+    source: &mut dyn BandSource,
+) -> Result<(), OutputError> {
+    crate::atomic::write_file(path, |out| encode_bands(format, header, source, out))
 }
 
-impl Data<'_> {
-    fn len(&self) -> usize {
-        match self {
-            Data::Rgb8(v) => v.len(),
-            Data::RgbF32(v) => v.len(),
+/// Encodes what `source` delivers into `out`.
+fn encode_bands<W: io::Write + io::Seek>(
+    format: Format,
+    header: &ImageHeader,
+    source: &mut dyn BandSource,
+    out: W,
+) -> Result<(), OutputError> {
+    let mut recording = Recording {
+        inner: out,
+        error: None,
+    };
+    let result = encode::write(format, header, source, &mut recording);
+    // An encoder's own wording of a failed write yields to the I/O error behind it.
+    match (result, recording.error) {
+        (Err(OutputError::Encode(_) | OutputError::Io(_)), Some(io)) => Err(OutputError::Io(io)),
+        (result, _) => {
+            result.and_then(|()| io::Write::flush(&mut recording.inner).map_err(OutputError::Io))
         }
     }
 }
 
-/// Whether `len` channel values fill `size` (the encoders panic otherwise).
-fn check_len(len: usize, size: (u32, u32)) -> Result<(), OutputError> {
-    if len == 3 * size.0 as usize * size.1 as usize {
+/// Whether `len` channel values fill `window` (the encoders panic otherwise).
+fn check_len(len: usize, window: Region) -> Result<(), OutputError> {
+    if len as u64 == 3 * window.pixels() {
         Ok(())
     } else {
         Err(OutputError::Io(io::Error::new(
@@ -186,7 +270,7 @@ fn check_len(len: usize, size: (u32, u32)) -> Result<(), OutputError> {
 
 /// A writer that keeps the first I/O error it passes on: encoders report a full disk in their
 /// own words ("Format error decoding OpenExr: …"), and it should read as what it is.
-struct Recording<W> {
+pub(crate) struct Recording<W> {
     inner: W,
     error: Option<io::Error>,
 }
@@ -221,57 +305,6 @@ impl<W: io::Seek> io::Seek for Recording<W> {
     }
 }
 
-fn encode(
-    data: &Data<'_>,
-    format: Format,
-    size: (u32, u32),
-    out: &mut BufWriter<&mut File>,
-) -> Result<(), OutputError> {
-    let mut recording = Recording {
-        inner: out,
-        error: None,
-    };
-    let result = encode_to(data, format, size, &mut recording);
-    match (result, recording.error) {
-        (Err(OutputError::Encode(_)), Some(io)) => Err(OutputError::Io(io)),
-        (result, _) => result,
-    }
-}
-
-fn encode_to(
-    data: &Data<'_>,
-    format: Format,
-    (w, h): (u32, u32),
-    out: &mut Recording<&mut BufWriter<&mut File>>,
-) -> Result<(), OutputError> {
-    match (format, data) {
-        (Format::Png, Data::Rgb8(rgb8)) => {
-            PngEncoder::new_with_quality(out, CompressionType::Fast, FilterType::Adaptive)
-                .write_image(rgb8, w, h, ExtendedColorType::Rgb8)?
-        }
-        (Format::Ppm, Data::Rgb8(rgb8)) => PnmEncoder::new(out)
-            .with_subtype(PnmSubtype::Pixmap(SampleEncoding::Binary))
-            .write_image(rgb8, w, h, ExtendedColorType::Rgb8)?,
-        (Format::Exr, Data::RgbF32(rgb)) => {
-            let bytes = try_buffer(4 * rgb.len(), |b| {
-                b.extend(rgb.iter().flat_map(|v| v.to_ne_bytes()))
-            })?;
-            OpenExrEncoder::new(out).write_image(&bytes, w, h, ExtendedColorType::Rgb32F)?
-        }
-        (Format::Hdr, Data::RgbF32(rgb)) => {
-            let pixels = try_buffer(rgb.len() / 3, |p| {
-                p.extend(
-                    rgb.chunks_exact(3)
-                        .map(|c| Rgb([c[0].max(0.0), c[1].max(0.0), c[2].max(0.0)])),
-                )
-            })?;
-            HdrEncoder::new(out).encode(&pixels, w as usize, h as usize)?
-        }
-        _ => unreachable!("the data matches the format"),
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -282,16 +315,19 @@ mod tests {
     #[test]
     fn a_full_disk_reads_as_one() {
         let rgb = vec![0.5f32; 3 * 64 * 64];
-        for format in [Format::Exr, Format::Png, Format::Hdr] {
-            let mut file = File::options().write(true).open("/dev/full").unwrap();
-            let mut out = BufWriter::new(&mut file);
-            let data = match format {
-                Format::Png => Data::Rgb8(vec![128; rgb.len()]),
-                _ => Data::RgbF32(Cow::Borrowed(&rgb)),
+        let header = ImageHeader::whole(64, 64);
+        for format in [Format::Exr, Format::Png, Format::Hdr, Format::Ppm] {
+            let file = std::fs::File::options()
+                .write(true)
+                .open("/dev/full")
+                .unwrap();
+            let mut source = Whole {
+                window: header.window,
+                rgb: Cow::Borrowed(&rgb),
+                delivered: false,
             };
-            let result = encode(&data, format, (64, 64), &mut out)
-                .and_then(|()| io::Write::flush(&mut out).map_err(OutputError::Io));
-            match result {
+            let out = io::BufWriter::new(file);
+            match encode_bands(format, &header, &mut source, out) {
                 Err(OutputError::Io(e)) => {
                     assert_eq!(e.kind(), io::ErrorKind::StorageFull, "{format:?}")
                 }
