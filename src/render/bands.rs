@@ -4,12 +4,13 @@
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use super::output::{BandSource, OutputError};
+use super::output::{BandSource, OutputError, Pixels};
 use super::prepared::PreparedScene;
 use super::region::Region;
 use super::{Film, Progress, RayStats, RenderOptions};
 
-/// Pixels per band: 4 Mi pixels is 48 MiB of film and as much again of f32 rows, while a
+/// Pixels per band: 4 Mi pixels is 48 MiB of film (and as much again of float rows for the
+/// float formats' encoders), while a
 /// 1080p frame is still one band and a 16384-wide poster's bands hold 8 tile rows, thousands of
 /// tiles to share among the workers.
 pub const BAND_PIXELS: u64 = 1 << 22;
@@ -22,7 +23,7 @@ pub struct RenderedBands<'a> {
     progress: &'a (dyn Fn(&Progress) + Sync),
     bands: Vec<Region>,
     next: usize,
-    rgb: Vec<f32>,
+    film: Option<Film>,
     pixels_before: u64,
     rays_before: u64,
     pixels_total: u64,
@@ -49,7 +50,7 @@ impl<'a> RenderedBands<'a> {
             progress,
             bands: window.bands(BAND_PIXELS).collect(),
             next: 0,
-            rgb: Vec::new(),
+            film: None,
             pixels_before: 0,
             rays_before: 0,
             pixels_total: window.pixels(),
@@ -60,14 +61,14 @@ impl<'a> RenderedBands<'a> {
 }
 
 impl BandSource for RenderedBands<'_> {
-    fn next_band(&mut self) -> Result<Option<(Region, &[f32])>, OutputError> {
+    fn next_band(&mut self) -> Result<Option<(Region, Pixels<'_>)>, OutputError> {
         let Some(&band) = self.bands.get(self.next) else {
             return Ok(None);
         };
         self.next += 1;
         let started = Instant::now();
-        // The previous band's rows go before this band's film is made.
-        self.rgb = Vec::new();
+        // The previous band's film goes before this band's is made.
+        self.film = None;
         let film = Film::try_for_window(band, self.prepared.samples)?;
         let (pixels_before, rays_before, total) =
             (self.pixels_before, self.rays_before, self.pixels_total);
@@ -84,9 +85,8 @@ impl BandSource for RenderedBands<'_> {
         self.stats += stats;
         self.rays_before += stats.total();
         self.pixels_before += band.pixels();
-        self.rgb = film.try_to_rgb_f32()?;
-        drop(film);
         self.render_time += started.elapsed();
-        Ok(Some((band, &self.rgb)))
+        let film = self.film.insert(film);
+        Ok(Some((band, Pixels::Film(film))))
     }
 }

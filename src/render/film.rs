@@ -111,6 +111,14 @@ pub fn try_buffer<T: Send>(
     Ok(v)
 }
 
+/// Empties `v` and makes room for `n` values in it, or [`OutOfMemory`].
+fn reserve<T>(v: &mut Vec<T>, n: usize) -> Result<(), OutOfMemory> {
+    v.clear();
+    v.try_reserve_exact(n).map_err(|_| OutOfMemory {
+        bytes: (n as u64).saturating_mul(size_of::<T>() as u64),
+    })
+}
+
 impl Film {
     /// An empty (black) film.
     ///
@@ -202,24 +210,38 @@ impl Film {
 
     /// [`Film::to_rgb_f32`], or [`OutOfMemory`].
     pub fn try_to_rgb_f32(&self) -> Result<Vec<f32>, OutOfMemory> {
-        try_buffer(self.values.len(), |out| {
-            out.par_extend(
-                self.values
-                    .par_iter()
-                    .map(|v| f32::from_bits(v.load(Ordering::Relaxed))),
-            )
-        })
+        let mut out = Vec::new();
+        self.rgb_f32_into(&mut out)?;
+        Ok(out)
     }
 
     /// [`Film::to_rgb8`], or [`OutOfMemory`].
     pub fn try_to_rgb8(&self) -> Result<Vec<u8>, OutOfMemory> {
-        try_buffer(self.values.len(), |out| {
-            out.par_extend(
-                self.values
-                    .par_iter()
-                    .map(|v| to_u8(f32::from_bits(v.load(Ordering::Relaxed)))),
-            )
-        })
+        let mut out = Vec::new();
+        self.rgb8_into(&mut out)?;
+        Ok(out)
+    }
+
+    /// [`Film::to_rgb_f32`] into `out` (cleared first), reusing its allocation.
+    pub fn rgb_f32_into(&self, out: &mut Vec<f32>) -> Result<(), OutOfMemory> {
+        reserve(out, self.values.len())?;
+        out.par_extend(
+            self.values
+                .par_iter()
+                .map(|v| f32::from_bits(v.load(Ordering::Relaxed))),
+        );
+        Ok(())
+    }
+
+    /// [`Film::to_rgb8`] into `out` (cleared first), reusing its allocation.
+    pub fn rgb8_into(&self, out: &mut Vec<u8>) -> Result<(), OutOfMemory> {
+        reserve(out, self.values.len())?;
+        out.par_extend(
+            self.values
+                .par_iter()
+                .map(|v| to_u8(f32::from_bits(v.load(Ordering::Relaxed)))),
+        );
+        Ok(())
     }
 
     /// The current image as an [`Image`].

@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 
 use super::output::exr::{PartReader, read_header};
-use super::output::{BandSource, ImageHeader, OutputError};
+use super::output::{BandSource, ImageHeader, OutputError, Pixels};
 use super::region::Region;
 use crate::limits::MAX_DIMENSION;
 
@@ -213,7 +213,7 @@ impl<'a> MergedBands<'a> {
 }
 
 impl BandSource for MergedBands<'_> {
-    fn next_band(&mut self) -> Result<Option<(Region, &[f32])>, OutputError> {
+    fn next_band(&mut self) -> Result<Option<(Region, Pixels<'_>)>, OutputError> {
         let Some(&band) = self.bands.get(self.next) else {
             return Ok(None);
         };
@@ -244,6 +244,6 @@ impl BandSource for MergedBands<'_> {
         for part in &mut self.open {
             part.read_rows(band, &mut self.rgb)?;
         }
-        Ok(Some((band, &self.rgb)))
+        Ok(Some((band, Pixels::Rgb(&self.rgb))))
     }
 }

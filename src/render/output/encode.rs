@@ -6,8 +6,7 @@ use std::io::{Seek, Write};
 use image::Rgb;
 use image::codecs::hdr::HdrEncoder;
 
-use super::{BandSource, Format, ImageHeader, OutputError, check_len};
-use crate::render::film::to_u8;
+use super::{BandSource, Format, ImageHeader, OutputError, Pixels, check_len};
 use crate::render::region::Region;
 
 /// Encodes every band of `source` into `out` as `format`.
@@ -30,17 +29,17 @@ pub(super) fn write<W: Write + Seek>(
 pub(super) fn each_band(
     window: Region,
     source: &mut dyn BandSource,
-    mut each: impl FnMut(Region, &[f32]) -> Result<(), OutputError>,
+    mut each: impl FnMut(Region, Pixels<'_>) -> Result<(), OutputError>,
 ) -> Result<(), OutputError> {
     let mut y = window.y0;
-    while let Some((band, rgb)) = source.next_band()? {
+    while let Some((band, pixels)) = source.next_band()? {
         if band.x0 != window.x0 || band.x1 != window.x1 || band.y0 != y || band.y1 > window.y1 {
             return Err(OutputError::Part(format!(
                 "the band {band} does not continue the window {window} at row {y}"
             )));
         }
-        check_len(rgb.len(), band)?;
-        each(band, rgb)?;
+        check_len(pixels.len(), band)?;
+        each(band, pixels)?;
         y = band.y1;
     }
     if y != window.y1 {
@@ -72,9 +71,8 @@ fn png<W: Write>(
     let mut writer = encoder.write_header().map_err(png_error)?;
     let mut stream = writer.stream_writer().map_err(png_error)?;
     let mut rgb8 = Vec::new();
-    each_band(window, source, |_, rgb| {
-        rgb8.clear();
-        rgb8.extend(rgb.iter().map(|&v| to_u8(v)));
+    each_band(window, source, |_, pixels| {
+        pixels.rgb8_into(&mut rgb8)?;
         stream.write_all(&rgb8).map_err(OutputError::Io)
     })?;
     stream.finish().map_err(png_error)?;
@@ -89,9 +87,8 @@ fn ppm<W: Write>(
 ) -> Result<(), OutputError> {
     write!(out, "P6\n{} {}\n255\n", window.width(), window.height())?;
     let mut rgb8 = Vec::new();
-    each_band(window, source, |_, rgb| {
-        rgb8.clear();
-        rgb8.extend(rgb.iter().map(|&v| to_u8(v)));
+    each_band(window, source, |_, pixels| {
+        pixels.rgb8_into(&mut rgb8)?;
         out.write_all(&rgb8).map_err(OutputError::Io)
     })
 }
@@ -113,7 +110,9 @@ fn hdr<W: Write>(
     )?;
     let mut pixels = Vec::new();
     let mut encoded = Vec::new();
-    each_band(window, source, |band, rgb| {
+    let mut buffer = Vec::new();
+    each_band(window, source, |band, band_pixels| {
+        let rgb = band_pixels.rgb_f32(&mut buffer)?;
         pixels.clear();
         pixels.extend(
             rgb.chunks_exact(3)

@@ -83,10 +83,12 @@ pub(super) fn write<W: Write + Seek>(
     let window = header.window;
     let width = window.width() as usize;
     let mut failure = None;
+    let mut buffer = Vec::new();
     let headers = std::iter::once(exr_header(header)).collect();
     let written = exr::block::write(out, headers, true, |meta, chunks| {
         let mut compressor = chunks.sequential_blocks_compressor(&meta);
-        let result = each_band(window, source, |band, rgb| {
+        let result = each_band(window, source, |band, pixels| {
+            let rgb = pixels.rgb_f32(&mut buffer)?;
             for (row, pixels) in rgb.chunks_exact(3 * width).enumerate() {
                 let y = (band.y0 - window.y0) as usize + row;
                 let mut data = Vec::with_capacity(12 * width);

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use image::ImageError;
 
 use super::RenderError;
-use super::film::{Film, Image, OutOfMemory};
+use super::film::{Film, Image, OutOfMemory, to_u8};
 use super::region::Region;
 
 /// The output formats, chosen by file extension.
@@ -180,11 +180,56 @@ pub struct PartTag {
 }
 
 /// The pixels of an image's window, delivered band by band from the top: each band is whole
-/// rows of the window, linear RGB f32, three floats per pixel.
+/// rows of the window.
 pub trait BandSource {
-    /// The next band and its rows (in frame coordinates, the window's full width), or `None`
-    /// after the last.
-    fn next_band(&mut self) -> Result<Option<(Region, &[f32])>, OutputError>;
+    /// The next band's rows (in frame coordinates, the window's full width) and pixels, or
+    /// `None` after the last.
+    fn next_band(&mut self) -> Result<Option<(Region, Pixels<'_>)>, OutputError>;
+}
+
+/// A band's pixels, as its source holds them.
+#[derive(Clone, Copy, Debug)]
+pub enum Pixels<'a> {
+    /// Linear RGB, three floats per pixel, row-major.
+    Rgb(&'a [f32]),
+    /// A film whose window is the band (read without an intermediate copy, in parallel).
+    Film(&'a Film),
+}
+
+impl Pixels<'_> {
+    /// Channel values held.
+    fn len(&self) -> usize {
+        match self {
+            Pixels::Rgb(rgb) => rgb.len(),
+            Pixels::Film(film) => 3 * film.width() as usize * film.height() as usize,
+        }
+    }
+
+    /// 8-bit RGB, clamped, into `out` (cleared first).
+    fn rgb8_into(&self, out: &mut Vec<u8>) -> Result<(), OutOfMemory> {
+        match self {
+            Pixels::Rgb(rgb) => {
+                out.clear();
+                out.try_reserve_exact(rgb.len()).map_err(|_| OutOfMemory {
+                    bytes: rgb.len() as u64,
+                })?;
+                out.extend(rgb.iter().map(|&v| to_u8(v)));
+                Ok(())
+            }
+            Pixels::Film(film) => film.rgb8_into(out),
+        }
+    }
+
+    /// Linear RGB: the slice itself, or the film's values copied into `buffer`.
+    fn rgb_f32<'b>(&'b self, buffer: &'b mut Vec<f32>) -> Result<&'b [f32], OutOfMemory> {
+        match self {
+            Pixels::Rgb(rgb) => Ok(rgb),
+            Pixels::Film(film) => {
+                film.rgb_f32_into(buffer)?;
+                Ok(buffer)
+            }
+        }
+    }
 }
 
 /// One band: all of a [`Picture`].
@@ -195,11 +240,11 @@ struct Whole<'a> {
 }
 
 impl BandSource for Whole<'_> {
-    fn next_band(&mut self) -> Result<Option<(Region, &[f32])>, OutputError> {
+    fn next_band(&mut self) -> Result<Option<(Region, Pixels<'_>)>, OutputError> {
         if std::mem::replace(&mut self.delivered, true) {
             return Ok(None);
         }
-        Ok(Some((self.window, &self.rgb)))
+        Ok(Some((self.window, Pixels::Rgb(&self.rgb))))
     }
 }
 
