@@ -846,3 +846,90 @@ fn every_sample_stays_within_its_ray_budget() {
     // And the reference spends the same budget the same way.
     assert_matches_reference(&scene);
 }
+
+/// Float outputs carry radiance from 1e-9 to 1e9 within 1e-4 relative at any sample count, and
+/// stay bit-identical for any thread count and queue capacity. With no light, every sample of
+/// a pixel sees either the background or the sphere's emission, so the corner pixel is the
+/// background and the centre pixel the emission exactly (a closed form).
+#[test]
+fn float_outputs_carry_1e_9_to_1e9() {
+    let dir = tempfile::tempdir().unwrap();
+    for value in [1e-9, 3.7e-6, 0.5, 1e3, 1e9] {
+        for samples in [1, 64, 4096] {
+            let mut scene = empty(6, 4);
+            scene.settings.samples = samples;
+            scene.settings.background = DVec3::new(value, 0.5 * value, 2.0 * value);
+            let glow = add_material(
+                &mut scene,
+                Material {
+                    ambient: DVec3::ZERO,
+                    diffuse: DVec3::ZERO,
+                    emission: DVec3::new(3.0 * value, value, 0.25 * value),
+                    ..Material::default()
+                },
+            );
+            scene.spheres.push(Sphere {
+                center: DVec3::ZERO,
+                radius: 1.0,
+                material: glow,
+            });
+            scene.camera.eye = DVec3::new(0.0, 0.0, -3.0);
+            scene.camera.look_at = DVec3::ZERO;
+            let image = quick(&scene);
+            let what = format!("{value:e} at {samples} samples");
+            let relative = |got: f32, want: f64| (f64::from(got) - want).abs() / want;
+            let corner = image.pixel(0, 0);
+            let centre = image.pixel(3, 2);
+            for (got, want) in corner.iter().zip([1.0, 0.5, 2.0]) {
+                assert!(
+                    relative(*got, want * value) <= 1e-4,
+                    "{what}: corner {corner:?}"
+                );
+            }
+            for (got, want) in centre.iter().zip([3.0, 1.0, 0.25]) {
+                assert!(
+                    relative(*got, want * value) <= 1e-4,
+                    "{what}: centre {centre:?}"
+                );
+            }
+            let threaded = render_with(
+                &scene,
+                &RenderOptions {
+                    threads: Some(3),
+                    queue_capacity: 7,
+                    ..RenderOptions::default()
+                },
+            );
+            let same = |a: &Image, b: &Image| {
+                a.rgb
+                    .iter()
+                    .zip(&b.rgb)
+                    .all(|(x, y)| x.to_bits() == y.to_bits())
+            };
+            assert!(same(&image, &threaded), "{what}: threads");
+            if samples == 64 {
+                // EXR keeps the floats; HDR keeps the range at the precision of RGBE's 8-bit
+                // significand, which a pixel's three channels share: within 1/64 of the
+                // largest (the image crate's encoder truncates, up to 1/128, and its decoder
+                // adds half a step).
+                let exr = dir.path().join("range.exr");
+                let hdr = dir.path().join("range.hdr");
+                write_image(&image, &exr).unwrap();
+                write_image(&image, &hdr).unwrap();
+                let back = image::open(&exr).unwrap().to_rgb32f().into_raw();
+                assert!(
+                    back.iter().zip(&image.rgb).all(|(a, b)| a == b),
+                    "{what}: EXR"
+                );
+                let back = image::open(&hdr).unwrap().to_rgb32f().into_raw();
+                for (a, b) in back.chunks(3).zip(image.rgb.chunks(3)) {
+                    let largest = b.iter().fold(0f32, |m, &v| m.max(v));
+                    for (x, y) in a.iter().zip(b) {
+                        let error = (x - y).abs() / largest;
+                        assert!(error <= 1.0 / 64.0, "{what}: HDR {a:?} for {b:?}");
+                    }
+                }
+            }
+        }
+    }
+}

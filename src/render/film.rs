@@ -1,8 +1,11 @@
 //! The frame buffer: order-independent fixed-point accumulation, readable while rendering.
 //!
-//! Each contribution is rounded to a multiple of 2^-32 and summed as a saturating u64 per
+//! Each contribution is rounded to a multiple of 2^-48 and summed as a saturating u128 per
 //! channel. Integer addition is associative, so the image is bit-identical whatever order rays
-//! finish in — for any thread count and any queue capacity. Workers accumulate a tile privately
+//! finish in — for any thread count and any queue capacity. 48 fractional bits carry radiance
+//! down to 1e-9 within 2e-6 relative, and a contribution may be up to 2^32 ≈ 4.3e9 without
+//! losing its integer part, so float outputs are neither clamped nor coarsely quantised at any
+//! sample count (1e9 at 4096 samples is 2^90 units). Workers accumulate a tile privately
 //! and publish it into the film's atomics with relaxed stores (each tile has one writer), so a
 //! viewer can read the film at any time and see whole contributions. Every pixel belongs to one
 //! tile, so the film itself sums nothing: it keeps each channel's published value as f32 bits,
@@ -16,16 +19,40 @@ use rayon::prelude::*;
 use super::region::Region;
 use crate::scene::Scene;
 
-/// Fixed-point units per unit of radiance.
-pub const FIXED_ONE: f64 = 4_294_967_296.0;
+/// Fractional bits of the fixed-point sums: a unit of radiance is 2^48.
+pub const FRACTION_BITS: u32 = 48;
 
-/// A contribution in fixed point: rounded to the nearest 2^-32 (halves up); negative and NaN
-/// give 0, values from 2^31 up saturate (Rust's float-to-int casts truncate and saturate).
-/// Adding ½ before truncating avoids a libm `round` call per channel, and the signed
-/// conversion is one instruction where an unsigned one is a branchy sequence.
+/// `2^FRACTION_BITS`.
+const FIXED_ONE: f64 = (1u64 << FRACTION_BITS) as f64;
+
+/// A contribution in fixed point: `x · 2^48` rounded to the nearest integer (halves up);
+/// negative, zero and NaN give 0, values from 2^80 up saturate.
+///
+/// Below 2^15 (every contribution of a plausible scene) the product fits an i64, whose
+/// conversion is one instruction, as is adding ½ to round. Above, the value is taken exactly
+/// from the float's bits: `x = m · 2^(e−23)` with a 24-bit significand `m`, so it is `m`
+/// shifted left by `e − 23 + 48` (a float-to-u128 cast would be a library call).
 #[inline]
-pub fn to_fixed(x: f32) -> u64 {
-    ((f64::from(x) * FIXED_ONE + 0.5) as i64).max(0) as u64
+pub fn to_fixed(x: f32) -> u128 {
+    let y = f64::from(x) * FIXED_ONE;
+    if y < 9_223_372_036_854_775_808.0 {
+        // Negative values give a negative integer: 0.
+        return ((y + 0.5) as i64).max(0) as u128;
+    }
+    to_fixed_large(x)
+}
+
+/// [`to_fixed`] from 2^15 up, and NaN.
+#[cold]
+fn to_fixed_large(x: f32) -> u128 {
+    if !(x > 0.0) {
+        return 0;
+    }
+    let bits = x.to_bits();
+    let m = u128::from((bits & 0x7f_ffff) | 0x80_0000);
+    // From 2^15 up the shift is at least 15 − 23 + 48 = 40: never a right shift.
+    let shift = (bits >> 23) as i32 - 127 - 23 + FRACTION_BITS as i32;
+    if shift < 57 { m << shift } else { 1 << 80 }
 }
 
 /// A frame buffer for a window of the frame (often all of it) with `samples` samples per pixel.
@@ -63,12 +90,23 @@ impl Image {
     }
 }
 
-/// A channel's fixed-point sum as a value: times `scale` (the fixed-point unit over the sample
-/// count). Via i64: u64-to-f64 is a branchy sequence on x86-64, i64-to-f64 one instruction;
-/// sums past 2^63 (2^31 units of radiance) saturate there.
+/// A channel's fixed-point sum as a value: times `scale` (2^-48 over the sample count). Sums
+/// below 2^63 convert through i64, one instruction; u128-to-f64 is a library call.
 #[inline]
-fn channel(sum: u64, scale: f64) -> f32 {
-    (sum.min(i64::MAX as u64) as i64 as f64 * scale) as f32
+fn channel(sum: u128, scale: f64) -> f32 {
+    let value = if sum >> 63 == 0 {
+        sum as u64 as i64 as f64
+    } else {
+        large_to_f64(sum)
+    };
+    (value * scale) as f32
+}
+
+/// `sum as f64` out of line, so that the common case is not merged into the library call.
+#[cold]
+#[inline(never)]
+fn large_to_f64(sum: u128) -> f64 {
+    sum as f64
 }
 
 /// One channel to 8 bits: clamp to [0, 1] (NaN to 0), scale, round half up (`+ ½` and
@@ -188,7 +226,7 @@ impl Film {
     /// Publishes a worker's private sums for a rectangle of pixels: `sums` holds `w × h` pixels,
     /// three channels each, for the rectangle whose top-left pixel is `(x0, y0)` of the frame,
     /// which lies inside the window.
-    pub(crate) fn publish(&self, x0: u32, y0: u32, w: u32, sums: &[u64]) {
+    pub(crate) fn publish(&self, x0: u32, y0: u32, w: u32, sums: &[u128]) {
         let stride = 3 * self.width() as usize;
         let scale = 1.0 / (FIXED_ONE * f64::from(self.samples));
         let (x0, y0) = (x0 - self.window.x0, y0 - self.window.y0);
@@ -267,7 +305,7 @@ impl Film {
 /// A worker's private sums for one tile.
 #[derive(Debug, Default)]
 pub(crate) struct TileSums {
-    pub sums: Vec<u64>,
+    pub sums: Vec<u128>,
 }
 
 impl TileSums {
@@ -295,10 +333,25 @@ mod tests {
 
     #[test]
     fn fixed_point_and_eight_bit() {
-        assert_eq!(to_fixed(1.0), 1 << 32);
+        assert_eq!(to_fixed(1.0), 1 << 48);
+        assert_eq!(to_fixed(0.75), 3 << 46);
         assert_eq!(to_fixed(-1.0), 0);
+        assert_eq!(to_fixed(0.0), 0);
         assert_eq!(to_fixed(f32::NAN), 0);
-        assert_eq!(to_fixed(f32::INFINITY), i64::MAX as u64);
+        assert_eq!(to_fixed(f32::INFINITY), 1 << 80);
+        assert_eq!(to_fixed(1e30), 1 << 80);
+        // 2^15 and 2^31 · (1 + 2^-23), past the i64 path: the significand shifted left by
+        // 15 − 23 + 48 and by 31 − 23 + 48; from 2^32 up, the cap.
+        assert_eq!(to_fixed(32768.0), 1 << 63);
+        assert_eq!(to_fixed(f32::from_bits(0x4f00_0001)), 0x80_0001 << 56);
+        assert_eq!(to_fixed(4_294_967_296.0), 1 << 80);
+        // Just below 2^15, on the i64 path.
+        assert_eq!(to_fixed(32767.998), 0xff_ffff << 39);
+        // 2^-49 is half a unit: rounds up; 2^-50 rounds down; 3·2^-50 rounds to 1.
+        assert_eq!(to_fixed(2f32.powi(-49)), 1);
+        assert_eq!(to_fixed(2f32.powi(-50)), 0);
+        assert_eq!(to_fixed(3.0 * 2f32.powi(-50)), 1);
+        assert_eq!(to_fixed(f32::MIN_POSITIVE), 0);
         assert_eq!(to_u8(0.5), 128);
         assert_eq!(to_u8(2.0), 255);
         assert_eq!(to_u8(f32::NAN), 0);
