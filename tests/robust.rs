@@ -258,3 +258,30 @@ fn a_failed_loop_body_runs_once() {
         ]
     );
 }
+
+#[path = "../fuzz/common.rs"]
+mod fuzz_common;
+
+/// Every file in `tests/crashers/` goes through the fuzz targets' own steps (`fuzz/common.rs`):
+/// checked, and rendered at 8×6, with no panic. The folder holds minimised crashers from
+/// `cargo fuzz` and reproducers of inputs that once aborted or ran for hours.
+#[test]
+fn crashers_replay_without_a_panic() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/crashers");
+    let mut replayed = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let data = std::fs::read(&path).unwrap();
+        let started = std::time::Instant::now();
+        fuzz_common::render(&data);
+        replayed += 1;
+        // The fuzzer's own timeout for one input; a hang would trip it.
+        assert!(
+            started.elapsed().as_secs() < 10,
+            "{} took {:?}",
+            path.display(),
+            started.elapsed()
+        );
+    }
+    assert!(replayed >= 4, "only {replayed} files in {}", dir.display());
+}
