@@ -933,3 +933,18 @@ fn float_outputs_carry_1e_9_to_1e9() {
         }
     }
 }
+
+/// Copies of a sphere written apart from each other (so the checker's run of copies does not
+/// catch them) are drawn once: the image is the image of the scene written without them.
+#[test]
+fn scattered_copies_render_as_the_scene_without_them() {
+    let mut once = model1(16, 12);
+    once.spheres.truncate(2);
+    let mut copies = once.clone();
+    for _ in 0..20_000 {
+        copies.spheres.extend_from_slice(&once.spheres[..2]);
+    }
+    let prepared = render::prepare(&copies);
+    assert_eq!(prepared.bvh.copies, 40_000);
+    assert!(quick(&copies) == quick(&once));
+}

@@ -217,6 +217,14 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
         return EXIT_USAGE;
     }
     let stats = bands.stats;
+    if prepared.bvh.copies > 0 {
+        let _ = writeln!(
+            io.stderr,
+            "warning: {} spheres are exact copies of one written earlier (same centre, radius \
+             and material) and were drawn once",
+            prepared.bvh.copies
+        );
+    }
     if stats.over_budget > 0 {
         let _ = writeln!(
             io.stderr,

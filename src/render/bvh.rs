@@ -134,6 +134,8 @@ pub struct Bvh {
     /// `order[i]` is the original index of the i-th primitive in leaf order, or [`HOLE`] where
     /// a leaf's group is padded.
     pub order: Vec<u32>,
+    /// Primitives left out as exact copies of another ([`Bvh::build_keyed`]).
+    pub copies: u64,
 }
 
 /// A ray prepared for box tests.
@@ -213,15 +215,30 @@ pub enum Visit {
 impl Bvh {
     /// Builds the hierarchy over the given primitive boxes.
     pub fn build(boxes: &[Aabb]) -> Bvh {
+        Bvh::build_keyed(boxes, |i| i)
+    }
+
+    /// Builds the hierarchy over the given primitive boxes, leaving out each primitive whose
+    /// `key` equals an earlier one's where centroids coincide. No split can separate primitives
+    /// with one centroid, so without this ten million copies of one sphere would make one leaf
+    /// that every ray tests in full; the earliest copy is kept, so what is drawn is as written
+    /// first. Scenes without coinciding centroids pay nothing.
+    pub fn build_keyed<K: Ord>(boxes: &[Aabb], key: impl Fn(u32) -> K) -> Bvh {
         let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
         let mut nodes = Vec::new();
+        let mut copies = 0;
         if !boxes.is_empty() {
             let centroids: Vec<DVec3> = boxes
                 .iter()
                 .map(|b| (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5)
                 .collect();
             let mut binary = BinaryTree(Vec::with_capacity(2 * boxes.len()));
-            binary.build_node(boxes, &centroids, &mut order, 0, 0);
+            let input = Input {
+                boxes,
+                centroids: &centroids,
+                key: &key,
+            };
+            binary.build_node(&input, &mut order, 0, 0, &mut copies);
             order = binary.align_leaves(&order);
             nodes.reserve(binary.0.len() / 2 + 1);
             binary.collapse(0, &mut nodes);
@@ -235,6 +252,7 @@ impl Bvh {
             nodes,
             order,
             single_leaf,
+            copies,
         }
     }
 
@@ -338,14 +356,15 @@ struct BinaryTree(Vec<BinaryNode>);
 
 impl BinaryTree {
     /// Builds the node for `items` (a slice of `order` starting at `offset`) and returns its index.
-    fn build_node(
+    fn build_node<K: Ord>(
         &mut self,
-        boxes: &[Aabb],
-        centroids: &[DVec3],
+        input: &Input<'_, K, impl Fn(u32) -> K>,
         items: &mut [u32],
         offset: usize,
         depth: u32,
+        copies: &mut u64,
     ) -> usize {
+        let (boxes, centroids) = (input.boxes, input.centroids);
         let bounds = items
             .iter()
             .fold(Aabb::EMPTY, |a, &i| a.union(boxes[i as usize]));
@@ -371,6 +390,16 @@ impl BinaryTree {
         } else {
             2
         };
+        let mut items = items;
+        if !(extent[axis] > 0.0) {
+            let kept = keep_first_copies(items, input.key);
+            *copies += (items.len() - kept) as u64;
+            items = &mut items[..kept];
+            self.0[index].count = kept as u32;
+            if kept <= MAX_LEAF {
+                return index;
+            }
+        }
         let sah = if !(extent[axis] > 0.0) || depth >= SAH_DEPTH {
             // All centroids coincide (no split separates them), or the tree is deep enough that
             // balance matters more than cost.
@@ -400,8 +429,8 @@ impl BinaryTree {
             }
         };
         let (left, right) = items.split_at_mut(mid);
-        self.build_node(boxes, centroids, left, offset, depth + 1);
-        let second = self.build_node(boxes, centroids, right, offset + mid, depth + 1);
+        self.build_node(input, left, offset, depth + 1, copies);
+        let second = self.build_node(input, right, offset + mid, depth + 1, copies);
         let node = &mut self.0[index];
         node.first = second as u32;
         node.count = 0;
@@ -473,6 +502,35 @@ impl BinaryTree {
         wide[index] = node;
         index as u32
     }
+}
+
+/// What the build reads of the primitives.
+struct Input<'a, K, F: Fn(u32) -> K> {
+    boxes: &'a [Aabb],
+    centroids: &'a [DVec3],
+    /// Equal for exact copies.
+    key: &'a F,
+}
+
+/// Moves the first of each run of equal keys to the front of `items`, in increasing index
+/// order, and returns how many there are: the primitives to keep.
+fn keep_first_copies<K: Ord>(items: &mut [u32], key: impl Fn(u32) -> K) -> usize {
+    // The common case, every item a copy of one, in one pass.
+    let first = items.iter().copied().min().unwrap_or(0);
+    if items.iter().all(|&i| key(i) == key(first)) {
+        items[0] = first;
+        return 1;
+    }
+    items.sort_by(|&a, &b| key(a).cmp(&key(b)).then(a.cmp(&b)));
+    let mut kept = 0;
+    for i in 0..items.len() {
+        if kept == 0 || key(items[i]) != key(items[kept - 1]) {
+            items[kept] = items[i];
+            kept += 1;
+        }
+    }
+    items[..kept].sort_unstable();
+    kept
 }
 
 /// The SIMD groups `n` primitives fill: the cost of testing them.
@@ -550,6 +608,41 @@ fn sah_split(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Copies where centroids coincide are left out, the first of each kept; a primitive with
+    /// the same centroid but another key (a concentric sphere) stays.
+    #[test]
+    fn exact_copies_at_one_centroid_are_kept_once() {
+        let unit = Aabb::of_sphere(Vec3::ZERO, 1.0);
+        let other = Aabb::of_sphere(Vec3::new(5.0, 0.0, 0.0), 1.0);
+        // 0, 2, 4, ... are copies at the origin; 1, 3, 5, ... copies at x = 5; 100 is
+        // concentric with the first (key 7).
+        let mut boxes: Vec<Aabb> = (0..100)
+            .map(|i| if i % 2 == 0 { unit } else { other })
+            .collect();
+        boxes.push(Aabb::of_sphere(Vec3::ZERO, 2.0));
+        let bvh = Bvh::build_keyed(&boxes, |i| if i == 100 { 7 } else { i % 2 });
+        let mut kept: Vec<u32> = bvh.order.iter().copied().filter(|&i| i != HOLE).collect();
+        kept.sort_unstable();
+        assert_eq!(kept, [0, 1, 100]);
+        assert_eq!(bvh.copies, 98);
+        // With distinct keys nothing is left out.
+        let bvh = Bvh::build(&boxes);
+        assert_eq!(bvh.order.iter().filter(|&&i| i != HOLE).count(), 101);
+        assert_eq!(bvh.copies, 0);
+    }
+
+    #[test]
+    fn keep_first_copies_sorts_and_keeps_the_earliest() {
+        let mut items = [9, 4, 7, 1, 3];
+        // Keys: 9 → 0, 4 → 1, 7 → 1, 1 → 0, 3 → 2.
+        let key = |i: u32| [0, 0, 9, 2, 1, 9, 9, 1, 9, 0][i as usize];
+        let kept = keep_first_copies(&mut items, key);
+        assert_eq!(&items[..kept], &[1, 3, 4]);
+        let mut same = [5, 2, 8];
+        assert_eq!(keep_first_copies(&mut same, |_| 0), 1);
+        assert_eq!(same[0], 2);
+    }
 
     #[test]
     fn every_primitive_is_found_by_some_ray() {

@@ -208,7 +208,12 @@ impl PreparedScene {
             .zip(&centers)
             .map(|(sp, &c)| Aabb::of_sphere(c, sp.radius as f32))
             .collect();
-        let bvh = Bvh::build(&boxes);
+        // Exact copies of a sphere (same centre, radius and material) are drawn once.
+        let bvh = Bvh::build_keyed(&boxes, |i| {
+            let sp = &scene.spheres[i as usize];
+            let c = sp.center.to_array().map(f64::to_bits);
+            (c, sp.radius.to_bits(), sp.material)
+        });
         let mut spheres = Spheres::default();
         for &i in &bvh.order {
             let (c, r, m) = if i == HOLE {
