@@ -10,6 +10,7 @@ fn options() -> CompileOptions {
     options.limits.max_objects = 10_000;
     options.limits.max_iterations = 10_000;
     options.limits.max_lights = 100;
+    options.limits.max_planes = 100;
     options
 }
 

@@ -20,6 +20,11 @@ pub const MAX_COORDINATE: f64 = 1e18;
 /// render in any useful time); `--max-lights` raises it.
 pub const MAX_LIGHTS: u64 = 100_000;
 
+/// Most planes in a scene: planes are unbounded, so no hierarchy culls them and every ray tests
+/// every plane (a scene with more would not render in any useful time); `--max-planes` raises
+/// it.
+pub const MAX_PLANES: u64 = 10_000;
+
 /// The largest image width or height. `rayq render` renders in bands, so memory does not grow
 /// with the image; 32768² pixels is 1 Gi pixels, a 3 GiB PNG at the least.
 pub const MAX_DIMENSION: u32 = 32768;

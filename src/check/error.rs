@@ -465,6 +465,13 @@ pub enum CheckError {
         /// The limit.
         limit: u64,
     },
+    /// More planes than the plane limit.
+    PlaneOverLimit {
+        /// The plane.
+        span: Span,
+        /// The limit.
+        limit: u64,
+    },
     /// A material no object uses (warning).
     UnusedMaterial {
         /// The name.
@@ -584,6 +591,7 @@ impl CheckError {
             | CheckError::ObjectOverLimit { .. }
             | CheckError::ListOverLimit { .. } => Code::TooManyObjects,
             CheckError::LightOverLimit { .. } => Code::TooManyLights,
+            CheckError::PlaneOverLimit { .. } => Code::TooManyPlanes,
             CheckError::UnusedMaterial { .. } => Code::UnusedMaterial,
             CheckError::UnusedVariable { .. } => Code::UnusedVariable,
             CheckError::NoLights { .. } => Code::NoLights,
@@ -645,6 +653,7 @@ impl CheckError {
             | CheckError::LoopOverLimit { span, .. }
             | CheckError::ObjectOverLimit { span, .. }
             | CheckError::LightOverLimit { span, .. }
+            | CheckError::PlaneOverLimit { span, .. }
             | CheckError::UnusedMaterial { span, .. }
             | CheckError::UnusedVariable { span, .. }
             | CheckError::NoLights { span }
@@ -1326,6 +1335,14 @@ impl CheckError {
                     .with_help(
                         "every light is shaded at every hit; merge lights, or raise the limit \
                          with `--max-lights`",
+                    )
+            }
+            CheckError::PlaneOverLimit { span, limit } => {
+                error(format!("the scene has more than {limit} planes"))
+                    .with_label(*span, "one too many")
+                    .with_help(
+                        "every ray tests every plane (an unbounded plane cannot be culled); use \
+                         spheres, or raise the limit with `--max-planes`",
                     )
             }
             CheckError::UnusedMaterial { name, span } => {

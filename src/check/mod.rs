@@ -31,7 +31,7 @@ use crate::check::schema::{LIGHT_SLOTS, MaterialValue, PlaneBlock, RenderBlock, 
 use crate::check::scope::{NameInfo, Names, Scope};
 use crate::check::value::Value;
 use crate::diag::{Diagnostics, closest};
-use crate::limits::{MAX_ITERATIONS, MAX_LIGHTS, MAX_OBJECTS};
+use crate::limits::{MAX_ITERATIONS, MAX_LIGHTS, MAX_OBJECTS, MAX_PLANES};
 use crate::scene::{Camera, Light, RenderSettings};
 use crate::source::Span;
 use crate::syntax::ast::{Block, BlockKind, Expr, For, Ident, If, Item, ItemKind, Over};
@@ -47,6 +47,8 @@ pub struct Limits {
     pub max_iterations: u64,
     /// Lights, in all.
     pub max_lights: u64,
+    /// Planes, in all.
+    pub max_planes: u64,
 }
 
 impl Default for Limits {
@@ -55,6 +57,7 @@ impl Default for Limits {
             max_objects: MAX_OBJECTS,
             max_iterations: MAX_ITERATIONS,
             max_lights: MAX_LIGHTS,
+            max_planes: MAX_PLANES,
         }
     }
 }
@@ -139,6 +142,7 @@ pub struct Checker<'s> {
     objects: u64,
     max_objects: u64,
     max_lights: u64,
+    max_planes: u64,
     first_item: Option<Span>,
     render_span: Option<Span>,
     /// A `light` was written, even if it had errors (so "no lights" stays quiet).
@@ -186,6 +190,7 @@ impl<'s> Checker<'s> {
             objects: 0,
             max_objects: limits.max_objects,
             max_lights: limits.max_lights,
+            max_planes: limits.max_planes,
             first_item: None,
             render_span: None,
             saw_light: false,
@@ -752,6 +757,16 @@ impl<'s> Checker<'s> {
         let Some((normal, offset)) = block::plane(&b, block.keyword, &mut self.report) else {
             return;
         };
+        if self.out.planes.len() as u64 >= self.max_planes {
+            // Checking stops here, as at the object limit.
+            self.budget.exhausted = true;
+            self.report.loops.clear();
+            self.report.report(CheckError::PlaneOverLimit {
+                span: block.keyword,
+                limit: self.max_planes,
+            });
+            return;
+        }
         self.count_object(block.keyword);
         let material = self.material_ref(b.material.clone());
         if let Some(last) = self.out.planes.last()

@@ -100,6 +100,9 @@ pub struct FrontArgs {
     /// Most lights a scene may have.
     #[arg(long, default_value_t = crate::limits::MAX_LIGHTS)]
     max_lights: u64,
+    /// Most planes a scene may have.
+    #[arg(long, default_value_t = crate::limits::MAX_PLANES)]
+    max_planes: u64,
     /// Most errors (and warnings) printed.
     #[arg(long, default_value_t = crate::diag::DEFAULT_CAP)]
     max_diagnostics: usize,
@@ -111,6 +114,7 @@ impl FrontArgs {
         options.limits.max_objects = self.max_objects;
         options.limits.max_iterations = self.max_objects;
         options.limits.max_lights = self.max_lights;
+        options.limits.max_planes = self.max_planes;
         options.cap = self.max_diagnostics.max(1);
         options
     }

@@ -103,6 +103,8 @@ codes! {
     TooManyObjects = "rayq::check::too_many_objects",
     /// More lights than the light limit.
     TooManyLights = "rayq::check::too_many_lights",
+    /// More planes than the plane limit.
+    TooManyPlanes = "rayq::check::too_many_planes",
     // Warnings.
     /// A material no object uses.
     UnusedMaterial = "rayq::check::unused_material",
