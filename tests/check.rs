@@ -368,3 +368,36 @@ fn human_and_json_positions_agree() {
         assert_eq!(header_position(&human), expected, "{human}");
     }
 }
+
+/// Under the diagnostic cap, the errors shown are the first in the file and each still has its
+/// suggestion; suggestions for the ones not shown are not worked out (each scans every name).
+#[test]
+fn shown_mistakes_keep_their_suggestions_under_the_cap() {
+    let mut text = String::from("camera { eye: (0, 0, -5), look_at: (0, 0, 0) }\n");
+    text.push_str("light point { position: (5, 5, -5) }\n");
+    for i in 0..8 {
+        text.push_str(&format!("material shiny{i} {{ diffuse: rgb(0.5) }}\n"));
+    }
+    for i in 0..8 {
+        text.push_str(&format!(
+            "sphere {{ center: ({i}, 0, 0), radius: 0.4, material: shinny{i} }}\n"
+        ));
+    }
+    let source = Source::new("typos.scene", text);
+    let options = CompileOptions {
+        cap: 3,
+        ..CompileOptions::default()
+    };
+    let compiled = compile(&source, &options);
+    let errors: Vec<_> = compiled
+        .diagnostics
+        .iter()
+        .filter(|d| d.severity == Severity::Error)
+        .collect();
+    assert_eq!(errors.len(), 3);
+    for (i, e) in errors.iter().enumerate() {
+        assert!(e.message.contains(&format!("shinny{i}")), "{}", e.message);
+        let help = e.help.as_deref().unwrap_or_default();
+        assert!(help.contains(&format!("shiny{i}")), "{help}");
+    }
+}

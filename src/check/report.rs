@@ -37,6 +37,11 @@ impl<'s> Reporter<'s> {
         self.diags.has_room(Severity::Error)
     }
 
+    /// How many more errors will be shown.
+    pub fn room(&self) -> usize {
+        self.diags.room(Severity::Error)
+    }
+
     /// The iteration note for a problem found now: "(when i = 3)".
     pub fn note(&self) -> Option<String> {
         if self.loops.is_empty() {

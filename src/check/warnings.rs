@@ -29,12 +29,34 @@ pub fn resolve_names<'s>(
     // Where a name is used in arithmetic it could only have been a variable.
     let as_values: HashSet<Span> = names.not_values.iter().map(|u| u.span).collect();
     let mut found: Vec<(Span, CheckError, Option<String>)> = Vec::new();
+    // Suggestions are worked out only for what will be shown: the problems are reported in
+    // source order, and only the first `room` of them are kept. (Each suggestion scans every
+    // name, so working them all out would cost names × mistakes.)
+    let mut starts: Vec<u32> = names
+        .infos
+        .iter()
+        .filter(|n| n.material.is_none())
+        .filter_map(|n| n.first_mention.map(|s| s.start))
+        .chain(
+            names
+                .not_values
+                .iter()
+                .filter(|u| names.infos[u.id as usize].material.is_some())
+                .map(|u| u.span.start),
+        )
+        .collect();
+    let room = report.room();
+    let last_shown = if room == 0 || starts.is_empty() {
+        None
+    } else {
+        let k = (room - 1).min(starts.len() - 1);
+        Some(*starts.select_nth_unstable(k).1)
+    };
     for info in names.infos.iter().filter(|n| n.material.is_none()) {
         let Some(span) = info.first_mention else {
             continue;
         };
-        // Suggestions are worked out only for what will be shown.
-        let shown = report.has_room();
+        let shown = last_shown.is_some_and(|last| span.start <= last);
         let material = shown
             .then(|| closest(info.text, declared.iter().copied()))
             .flatten();

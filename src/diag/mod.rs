@@ -189,6 +189,16 @@ impl Diagnostics {
         }
     }
 
+    /// How many more diagnostics of this severity would be kept.
+    pub fn room(&self, severity: Severity) -> usize {
+        match severity {
+            Severity::Error => self
+                .cap
+                .saturating_sub(self.syntax.len() + self.semantic.len()),
+            Severity::Warning => self.cap.saturating_sub(self.warnings.len()),
+        }
+    }
+
     /// Counts a diagnostic that is not kept.
     pub fn count_dropped(&mut self, severity: Severity) {
         match severity {
