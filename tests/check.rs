@@ -133,7 +133,7 @@ fn malformed_files_give_their_diagnostics() {
         });
     }
     // Every code a scene file can produce has a malformed file of its own.
-    let uncoverable = ["rayq::io::file_too_large"];
+    let uncoverable = ["rayq::io::file_too_large", "rayq::io::out_of_memory"];
     let missing: Vec<&str> = Code::ALL
         .iter()
         .map(|c| c.as_str())

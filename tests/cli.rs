@@ -516,3 +516,36 @@ fn an_interrupted_write_leaves_nothing_behind() {
     assert_eq!(status.code(), Some(130));
     assert_eq!(names_in(dir.path()), ["empty.scene"]);
 }
+
+/// Under an address-space limit, a scene whose spheres do not fit is "not enough memory", exit
+/// 2 (retrying where more memory may be used can succeed), never an abort; the file is checked
+/// up to the sphere that did not fit.
+#[cfg(target_os = "linux")]
+#[test]
+fn spheres_beyond_memory_give_exit_2_not_an_abort() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene_path = dir.path().join("many.scene");
+    std::fs::write(
+        &scene_path,
+        "camera { eye: (0, 0, -10), look_at: (0, 0, 0) }\n\
+         light point { position: (5, 5, -5) }\n\
+         for i in 0..3000 { for j in 0..3000 { sphere { center: (i, j, 0), radius: 0.4 } } }\n",
+    )
+    .unwrap();
+    let out = dir.path().join("many.png");
+    for command in ["check \"$1\"", "render \"$1\" -o \"$2\""] {
+        let run = Command::new("sh")
+            .arg("-c")
+            .arg(format!("ulimit -v 600000 && exec \"$0\" {command}"))
+            .arg(env!("CARGO_BIN_EXE_rayq"))
+            .arg(&scene_path)
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{command}: {err}");
+        assert!(err.contains("rayq::io::out_of_memory"), "{err}");
+        assert!(err.contains("not enough memory to hold more than"), "{err}");
+    }
+    assert!(!out.exists());
+}

@@ -944,7 +944,7 @@ fn scattered_copies_render_as_the_scene_without_them() {
     for _ in 0..20_000 {
         copies.spheres.extend_from_slice(&once.spheres[..2]);
     }
-    let prepared = render::prepare(&copies);
+    let prepared = render::prepare(&copies).unwrap();
     assert_eq!(prepared.bvh.copies, 40_000);
     assert!(quick(&copies) == quick(&once));
 }

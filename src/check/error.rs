@@ -465,6 +465,15 @@ pub enum CheckError {
         /// The limit.
         limit: u64,
     },
+    /// Memory for the objects could not be had.
+    OutOfMemory {
+        /// The object that did not fit.
+        span: Span,
+        /// Objects held when it failed.
+        count: u64,
+        /// The bytes asked for.
+        bytes: u64,
+    },
     /// More planes than the plane limit.
     PlaneOverLimit {
         /// The plane.
@@ -592,6 +601,7 @@ impl CheckError {
             | CheckError::ListOverLimit { .. } => Code::TooManyObjects,
             CheckError::LightOverLimit { .. } => Code::TooManyLights,
             CheckError::PlaneOverLimit { .. } => Code::TooManyPlanes,
+            CheckError::OutOfMemory { .. } => Code::OutOfMemory,
             CheckError::UnusedMaterial { .. } => Code::UnusedMaterial,
             CheckError::UnusedVariable { .. } => Code::UnusedVariable,
             CheckError::NoLights { .. } => Code::NoLights,
@@ -654,6 +664,7 @@ impl CheckError {
             | CheckError::ObjectOverLimit { span, .. }
             | CheckError::LightOverLimit { span, .. }
             | CheckError::PlaneOverLimit { span, .. }
+            | CheckError::OutOfMemory { span, .. }
             | CheckError::UnusedMaterial { span, .. }
             | CheckError::UnusedVariable { span, .. }
             | CheckError::NoLights { span }
@@ -1337,6 +1348,15 @@ impl CheckError {
                          with `--max-lights`",
                     )
             }
+            CheckError::OutOfMemory { span, count, bytes } => error(format!(
+                "not enough memory to hold more than {count} spheres (a buffer of {:.2} GB)",
+                *bytes as f64 / 1e9
+            ))
+            .with_label(*span, "checking stopped here")
+            .with_help(
+                "generate fewer objects (`--max-objects` lowers the limit), or run where more \
+                 memory may be used",
+            ),
             CheckError::PlaneOverLimit { span, limit } => {
                 error(format!("the scene has more than {limit} planes"))
                     .with_label(*span, "one too many")

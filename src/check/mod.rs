@@ -697,8 +697,18 @@ impl<'s> Checker<'s> {
             return;
         };
         self.count_object(block.keyword);
-        if self.out.spheres.len() == self.out.spheres.capacity() {
-            self.grow_spheres(block.keyword.end as usize);
+        if self.out.spheres.len() == self.out.spheres.capacity()
+            && let Err(bytes) = self.grow_spheres(block.keyword.end as usize)
+        {
+            // Checking stops here, as at the object limit.
+            self.budget.exhausted = true;
+            self.report.loops.clear();
+            self.report.report(CheckError::OutOfMemory {
+                span: block.keyword,
+                count: self.out.spheres.len() as u64,
+                bytes,
+            });
+            return;
         }
         let material = self.material_ref(b.material);
         let sphere = CheckedSphere {
@@ -732,7 +742,8 @@ impl<'s> Checker<'s> {
     /// length, since `at` is at least a sixteenth): a file of spheres allocates its final
     /// block once. An overestimate costs address space, not memory: pages never written are
     /// never resident. Before that, in loops, and wherever the projection is short, it doubles.
-    fn grow_spheres(&mut self, at: usize) {
+    /// Fails, with the bytes asked for, when the memory cannot be had.
+    fn grow_spheres(&mut self, at: usize) -> Result<(), u64> {
         let len = self.out.spheres.len();
         // Inside a loop `at` stays put while the count grows: no projection there.
         let projected =
@@ -742,8 +753,16 @@ impl<'s> Checker<'s> {
                 0
             };
         let target = projected.max(2 * len).max(16);
-        self.out.spheres.reserve_exact(target - len);
-        self.out.sphere_spans.reserve_exact(target - len);
+        let bytes =
+            (target as u64).saturating_mul((size_of::<CheckedSphere>() + size_of::<Span>()) as u64);
+        self.out
+            .spheres
+            .try_reserve_exact(target - len)
+            .map_err(|_| bytes)?;
+        self.out
+            .sphere_spans
+            .try_reserve_exact(target - len)
+            .map_err(|_| bytes)
     }
 
     fn plane(&mut self, block: &Block<'s>) {

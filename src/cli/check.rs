@@ -39,7 +39,9 @@ pub(super) fn run(args: &CheckArgs, io: &mut Io<'_>) -> u8 {
         if let (Some(Dump::Scene), Some(scene)) = (args.dump, &compiled.scene) {
             let _ = write!(io.stdout, "{}", crate::emit::scene_text(scene));
         }
-        if diags.has_errors() {
+        if diags.has_io_errors() {
+            status = status.max(EXIT_USAGE);
+        } else if diags.has_errors() {
             status = status.max(EXIT_SCENE_ERRORS);
         }
     }

@@ -153,6 +153,9 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
             "{}: not rendered; the output was not written",
             source.name()
         );
+        if compiled.diagnostics.has_io_errors() {
+            return EXIT_USAGE;
+        }
         return EXIT_SCENE_ERRORS;
     };
     args.apply(&mut scene);
@@ -200,7 +203,17 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
     };
     let report = |p: &Progress| bar.set_position(p.pixels_done);
     let prepare_start = Instant::now();
-    let prepared = crate::render::prepare(&scene);
+    let prepared = match crate::render::prepare(&scene) {
+        Ok(prepared) => prepared,
+        Err(e) => {
+            bar.finish_and_clear();
+            super::io_error(
+                io,
+                &format!("cannot prepare {} spheres: {e}", scene.spheres.len()),
+            );
+            return EXIT_USAGE;
+        }
+    };
     let prepare_time = prepare_start.elapsed();
     let cancel = AtomicBool::new(false);
     let mut bands = RenderedBands::new(&prepared, window, &options, &cancel, &report);

@@ -24,6 +24,8 @@ codes! {
     // Reading the file.
     /// The file is larger than the front end accepts.
     FileTooLarge = "rayq::io::file_too_large",
+    /// The objects the scene generates do not fit in the memory the process may use.
+    OutOfMemory = "rayq::io::out_of_memory",
     // Lexing.
     /// `/*` with no `*/`.
     UnterminatedComment = "rayq::parse::unterminated_comment",

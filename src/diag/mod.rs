@@ -239,6 +239,13 @@ impl Diagnostics {
         self.error_count() > 0
     }
 
+    /// Whether an error kept is about reading or holding the scene (`rayq::io::`), not about
+    /// what it says: the command line exits 2 for those, as for other I/O errors.
+    pub fn has_io_errors(&self) -> bool {
+        self.iter()
+            .any(|d| d.severity == Severity::Error && d.code.as_str().starts_with("rayq::io::"))
+    }
+
     /// Whether any syntax error was found.
     pub fn has_syntax_errors(&self) -> bool {
         !self.syntax.is_empty()

@@ -12,6 +12,7 @@
 
 use glam::{DVec3, Vec3, Vec3A, Vec4};
 
+use super::film::{OutOfMemory, try_buffer};
 use super::sphere::gamma32;
 
 /// Primitives per SIMD group: a leaf is one group, tested four lanes at once
@@ -213,8 +214,8 @@ pub enum Visit {
 }
 
 impl Bvh {
-    /// Builds the hierarchy over the given primitive boxes.
-    pub fn build(boxes: &[Aabb]) -> Bvh {
+    /// Builds the hierarchy over the given primitive boxes, or [`OutOfMemory`].
+    pub fn build(boxes: &[Aabb]) -> Result<Bvh, OutOfMemory> {
         Bvh::build_keyed(boxes, |i| i)
     }
 
@@ -223,24 +224,31 @@ impl Bvh {
     /// with one centroid, so without this ten million copies of one sphere would make one leaf
     /// that every ray tests in full; the earliest copy is kept, so what is drawn is as written
     /// first. Scenes without coinciding centroids pay nothing.
-    pub fn build_keyed<K: Ord>(boxes: &[Aabb], key: impl Fn(u32) -> K) -> Bvh {
-        let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
+    /// Every buffer is reserved fallibly: [`OutOfMemory`] rather than an abort.
+    pub fn build_keyed<K: Ord>(boxes: &[Aabb], key: impl Fn(u32) -> K) -> Result<Bvh, OutOfMemory> {
+        let n = boxes.len();
+        let mut order: Vec<u32> = try_buffer(n, |v| v.extend(0..n as u32))?;
         let mut nodes = Vec::new();
         let mut copies = 0;
         if !boxes.is_empty() {
-            let centroids: Vec<DVec3> = boxes
-                .iter()
-                .map(|b| (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5)
-                .collect();
-            let mut binary = BinaryTree(Vec::with_capacity(2 * boxes.len()));
+            let centroids: Vec<DVec3> = try_buffer(n, |v| {
+                v.extend(
+                    boxes
+                        .iter()
+                        .map(|b| (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5),
+                )
+            })?;
+            // A binary tree over n leaves has at most 2n − 1 nodes: no push reallocates.
+            let mut binary = BinaryTree(try_buffer(2 * n, |_| {})?);
             let input = Input {
                 boxes,
                 centroids: &centroids,
                 key: &key,
             };
-            binary.build_node(&input, &mut order, 0, 0, &mut copies);
-            order = binary.align_leaves(&order);
-            nodes.reserve(binary.0.len() / 2 + 1);
+            binary.build_node(&input, &mut order, 0, 0, &mut copies)?;
+            order = binary.align_leaves(&order)?;
+            // No more wide nodes than binary ones.
+            nodes = try_buffer(binary.0.len(), |_| {})?;
             binary.collapse(0, &mut nodes);
         }
         let single_leaf = if boxes.len() <= MAX_LEAF {
@@ -248,12 +256,12 @@ impl Bvh {
         } else {
             0
         };
-        Bvh {
+        Ok(Bvh {
             nodes,
             order,
             single_leaf,
             copies,
-        }
+        })
     }
 
     /// Visits, near to far, the leaves whose boxes the ray meets within the current limit.
@@ -363,7 +371,7 @@ impl BinaryTree {
         offset: usize,
         depth: u32,
         copies: &mut u64,
-    ) -> usize {
+    ) -> Result<usize, OutOfMemory> {
         let (boxes, centroids) = (input.boxes, input.centroids);
         let bounds = items
             .iter()
@@ -375,7 +383,7 @@ impl BinaryTree {
             count: items.len() as u32,
         });
         if items.len() <= MAX_LEAF {
-            return index;
+            return Ok(index);
         }
         // Centroid bounds pick the axis.
         let (cmin, cmax) = items.iter().fold(
@@ -397,7 +405,7 @@ impl BinaryTree {
             items = &mut items[..kept];
             self.0[index].count = kept as u32;
             if kept <= MAX_LEAF {
-                return index;
+                return Ok(index);
             }
         }
         let sah = if !(extent[axis] > 0.0) || depth >= SAH_DEPTH {
@@ -413,14 +421,15 @@ impl BinaryTree {
                 cmin[axis],
                 extent[axis],
                 bounds,
-            )
+            )?
         };
         let mid = match sah {
             Some(mid) => mid,
-            None if items.len() <= MAX_LEAF => return index,
+            None if items.len() <= MAX_LEAF => return Ok(index),
             None => {
-                // Object median: sort along the axis, ties by index, so it is deterministic.
-                items.sort_by(|&a, &b| {
+                // Object median: sort along the axis, ties by index, so it is deterministic
+                // (and the order total, so the unstable sort, which needs no buffer, serves).
+                items.sort_unstable_by(|&a, &b| {
                     centroids[a as usize][axis]
                         .total_cmp(&centroids[b as usize][axis])
                         .then(a.cmp(&b))
@@ -429,28 +438,33 @@ impl BinaryTree {
             }
         };
         let (left, right) = items.split_at_mut(mid);
-        self.build_node(input, left, offset, depth + 1, copies);
-        let second = self.build_node(input, right, offset + mid, depth + 1, copies);
+        self.build_node(input, left, offset, depth + 1, copies)?;
+        let second = self.build_node(input, right, offset + mid, depth + 1, copies)?;
         let node = &mut self.0[index];
         node.first = second as u32;
         node.count = 0;
-        index
+        Ok(index)
     }
 
     /// Moves every leaf to start at a multiple of [`GROUP`], so that its primitives are one
     /// SIMD group; returns the new order, with [`HOLE`] in the padding. Leaves come in
     /// increasing `first` order in the depth-first array, so the order of primitives is kept.
-    fn align_leaves(&mut self, order: &[u32]) -> Vec<u32> {
-        let mut aligned = Vec::with_capacity(order.len() + order.len() / 2 + GROUP);
+    fn align_leaves(&mut self, order: &[u32]) -> Result<Vec<u32>, OutOfMemory> {
+        let mut aligned = try_buffer(order.len() + order.len() / 2 + GROUP, |_| {})?;
         for node in &mut self.0 {
             if node.count > 0 {
                 let first = node.first as usize;
                 node.first = aligned.len() as u32;
+                aligned
+                    .try_reserve(node.count as usize + GROUP)
+                    .map_err(|_| OutOfMemory {
+                        bytes: 4 * (aligned.len() as u64 + GROUP as u64),
+                    })?;
                 aligned.extend_from_slice(&order[first..first + node.count as usize]);
                 aligned.resize(aligned.len().next_multiple_of(GROUP), HOLE);
             }
         }
-        aligned
+        Ok(aligned)
     }
 
     /// The children of binary node `b`, as an interior node's two children.
@@ -521,7 +535,7 @@ fn keep_first_copies<K: Ord>(items: &mut [u32], key: impl Fn(u32) -> K) -> usize
         items[0] = first;
         return 1;
     }
-    items.sort_by(|&a, &b| key(a).cmp(&key(b)).then(a.cmp(&b)));
+    items.sort_unstable_by(|&a, &b| key(a).cmp(&key(b)).then(a.cmp(&b)));
     let mut kept = 0;
     for i in 0..items.len() {
         if kept == 0 || key(items[i]) != key(items[kept - 1]) {
@@ -548,7 +562,7 @@ fn sah_split(
     cmin: f64,
     extent: f64,
     bounds: Aabb,
-) -> Option<usize> {
+) -> Result<Option<usize>, OutOfMemory> {
     let bin_of = |i: u32| {
         let b = ((centroids[i as usize][axis] - cmin) / extent * BINS as f64) as usize;
         b.min(BINS - 1)
@@ -587,11 +601,11 @@ fn sah_split(
     let split_cost = 1.0 + best.0 / total;
     if !(best.0 < f64::INFINITY) || (items.len() <= MAX_LEAF && !(split_cost < groups(items.len())))
     {
-        return None;
+        return Ok(None);
     }
     // Partition: bins 0..=best go left, stable order otherwise (deterministic).
-    let mut left: Vec<u32> = Vec::with_capacity(items.len());
-    let mut right: Vec<u32> = Vec::with_capacity(items.len());
+    let mut left: Vec<u32> = try_buffer(items.len(), |_| {})?;
+    let mut right: Vec<u32> = try_buffer(items.len(), |_| {})?;
     for &i in items.iter() {
         if bin_of(i) <= best.1 {
             left.push(i);
@@ -602,7 +616,7 @@ fn sah_split(
     let mid = left.len();
     items[..mid].copy_from_slice(&left);
     items[mid..].copy_from_slice(&right);
-    Some(mid)
+    Ok(Some(mid))
 }
 
 #[cfg(test)]
@@ -621,13 +635,13 @@ mod tests {
             .map(|i| if i % 2 == 0 { unit } else { other })
             .collect();
         boxes.push(Aabb::of_sphere(Vec3::ZERO, 2.0));
-        let bvh = Bvh::build_keyed(&boxes, |i| if i == 100 { 7 } else { i % 2 });
+        let bvh = Bvh::build_keyed(&boxes, |i| if i == 100 { 7 } else { i % 2 }).unwrap();
         let mut kept: Vec<u32> = bvh.order.iter().copied().filter(|&i| i != HOLE).collect();
         kept.sort_unstable();
         assert_eq!(kept, [0, 1, 100]);
         assert_eq!(bvh.copies, 98);
         // With distinct keys nothing is left out.
-        let bvh = Bvh::build(&boxes);
+        let bvh = Bvh::build(&boxes).unwrap();
         assert_eq!(bvh.order.iter().filter(|&&i| i != HOLE).count(), 101);
         assert_eq!(bvh.copies, 0);
     }
@@ -654,7 +668,7 @@ mod tests {
                 Aabb::of_sphere(Vec3::new(x, y, z), 1.0)
             })
             .collect();
-        let bvh = Bvh::build(&boxes);
+        let bvh = Bvh::build(&boxes).unwrap();
         let mut seen = vec![false; boxes.len()];
         for &i in bvh.order.iter().filter(|&&i| i != HOLE) {
             assert!(!seen[i as usize]);

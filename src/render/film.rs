@@ -128,7 +128,7 @@ impl std::fmt::Display for OutOfMemory {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "not enough memory: the image needs a buffer of {:.2} GB",
+            "not enough memory for a buffer of {:.2} GB",
             self.bytes as f64 / 1e9
         )
     }

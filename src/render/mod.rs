@@ -165,13 +165,15 @@ pub fn render(
     cancel: &AtomicBool,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> Result<RayStats, RenderError> {
-    integrator::render(&prepare(scene), options, film, cancel, progress)
+    let prepared = prepare(scene).map_err(RenderError::OutOfMemory)?;
+    integrator::render(&prepared, options, film, cancel, progress)
 }
 
 /// The scene in the renderer's form: camera-relative f32 geometry and its BVH. Built once, it
-/// renders any number of windows of the frame.
-pub fn prepare(scene: &Scene) -> PreparedScene {
-    PreparedScene::new(scene)
+/// renders any number of windows of the frame. [`film::OutOfMemory`] if its buffers (sized by
+/// the sphere count) cannot be had.
+pub fn prepare(scene: &Scene) -> Result<PreparedScene, film::OutOfMemory> {
+    PreparedScene::try_new(scene)
 }
 
 /// Renders the window `film` holds (any rectangle of the frame, from

@@ -9,6 +9,7 @@ use glam::{DVec3, Vec3, Vec3A, Vec4};
 
 use super::bvh::{Aabb, BoxRay, Bvh, GROUP, HOLE, TraversalStack, Visit};
 use super::camera::PinholeCamera;
+use super::film::{OutOfMemory, try_buffer};
 use super::light::{Exponent, PreparedLight};
 use super::media::MediaStack;
 use super::plane;
@@ -181,7 +182,16 @@ pub struct PreparedScene {
 
 impl PreparedScene {
     /// Translates `scene` so the eye is the origin (in f64), converts to f32 and builds the BVH.
+    ///
+    /// # Panics
+    /// When memory for it cannot be had; [`PreparedScene::try_new`] says so instead.
     pub fn new(scene: &Scene) -> Self {
+        PreparedScene::try_new(scene).expect("memory for the prepared scene")
+    }
+
+    /// [`PreparedScene::new`], or [`OutOfMemory`]: every buffer whose size is the sphere count
+    /// is reserved fallibly (planes and lights are bounded by their limits).
+    pub fn try_new(scene: &Scene) -> Result<Self, OutOfMemory> {
         let eye = scene.camera.eye;
         let s = &scene.settings;
         let mut materials: Vec<PreparedMaterial> =
@@ -197,24 +207,31 @@ impl PreparedScene {
         };
 
         // Spheres: camera-relative centres, BVH order.
-        let centers: Vec<Vec3> = scene
-            .spheres
-            .iter()
-            .map(|sp| (sp.center - eye).as_vec3())
-            .collect();
-        let boxes: Vec<Aabb> = scene
-            .spheres
-            .iter()
-            .zip(&centers)
-            .map(|(sp, &c)| Aabb::of_sphere(c, sp.radius as f32))
-            .collect();
+        let n = scene.spheres.len();
+        let centers: Vec<Vec3> = try_buffer(n, |v| {
+            v.extend(scene.spheres.iter().map(|sp| (sp.center - eye).as_vec3()))
+        })?;
+        let boxes: Vec<Aabb> = try_buffer(n, |v| {
+            v.extend(
+                scene
+                    .spheres
+                    .iter()
+                    .zip(&centers)
+                    .map(|(sp, &c)| Aabb::of_sphere(c, sp.radius as f32)),
+            )
+        })?;
         // Exact copies of a sphere (same centre, radius and material) are drawn once.
         let bvh = Bvh::build_keyed(&boxes, |i| {
             let sp = &scene.spheres[i as usize];
             let c = sp.center.to_array().map(f64::to_bits);
             (c, sp.radius.to_bits(), sp.material)
-        });
-        let mut spheres = Spheres::default();
+        })?;
+        drop(boxes);
+        let mut spheres = Spheres {
+            data: try_buffer(bvh.order.len(), |_| {})?,
+            material: try_buffer(bvh.order.len(), |_| {})?,
+            ..Spheres::default()
+        };
         for &i in &bvh.order {
             let (c, r, m) = if i == HOLE {
                 (Vec3::ZERO, 0.0, default_material)
@@ -225,10 +242,12 @@ impl PreparedScene {
             spheres.data.push([c.x, c.y, c.z, r]);
             spheres.material.push(m);
         }
-        spheres.groups = spheres
-            .data
-            .chunks_exact(GROUP)
-            .map(|g| {
+        drop(centers);
+        let groups = spheres.data.len() / GROUP;
+        spheres.groups = try_buffer(groups, |_| {})?;
+        spheres
+            .groups
+            .extend(spheres.data.chunks_exact(GROUP).map(|g| {
                 let lane = |k: usize| Vec4::new(g[0][k], g[1][k], g[2][k], g[3][k]);
                 let r = lane(3);
                 SphereGroup {
@@ -237,8 +256,7 @@ impl PreparedScene {
                     cz: lane(2),
                     r2: r * r,
                 }
-            })
-            .collect();
+            }));
 
         let planes: Vec<PreparedPlane> = scene
             .planes
@@ -314,7 +332,7 @@ impl PreparedScene {
             samples: s.samples.max(1),
         };
         prepared.eye_media = prepared.media_at_eye();
-        prepared
+        Ok(prepared)
     }
 
     /// The transparent objects containing the eye (the origin), outermost first: planes whose
