@@ -30,10 +30,12 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// A fingerprint of everything that decides the pixels: the XXH3-128 hash of the scene's
-    /// debug form, which prints every field (a field added later is included without being
-    /// named here) and every number exactly (Rust prints floats in their shortest round-trip
-    /// form). Parts of a frame merge only if their fingerprints agree.
+    /// A fingerprint of everything that decides the pixels: an XXH3-128 hash. Settings, camera,
+    /// materials and lights go in their debug form, which prints every field and every number
+    /// exactly (Rust prints floats in their shortest round-trip form); spheres and planes, which
+    /// may be millions, by their bits. Every struct is destructured in full, so a field added
+    /// later fails to compile here until it is hashed. Parts of a frame merge only if their
+    /// fingerprints agree.
     pub fn fingerprint(&self) -> u128 {
         struct Hashing(xxhash_rust::xxh3::Xxh3);
         impl std::fmt::Write for Hashing {
@@ -42,10 +44,49 @@ impl Scene {
                 Ok(())
             }
         }
+        let Scene {
+            settings,
+            camera,
+            materials,
+            spheres,
+            planes,
+            lights,
+        } = self;
         let mut hashing = Hashing(xxhash_rust::xxh3::Xxh3::new());
         // Writing into the hasher cannot fail.
-        let _ = std::fmt::Write::write_fmt(&mut hashing, format_args!("{self:?}"));
-        hashing.0.digest128()
+        let _ = std::fmt::Write::write_fmt(
+            &mut hashing,
+            format_args!("{settings:?}{camera:?}{materials:?}{lights:?}"),
+        );
+        let h = &mut hashing.0;
+        // Each object's numbers in one update: 36 bytes, f64 bits then the material index.
+        let object = |h: &mut xxhash_rust::xxh3::Xxh3, numbers: [f64; 4], material: u32| {
+            let mut bytes = [0u8; 36];
+            for (chunk, x) in bytes.chunks_exact_mut(8).zip(numbers) {
+                chunk.copy_from_slice(&x.to_bits().to_le_bytes());
+            }
+            bytes[32..].copy_from_slice(&material.to_le_bytes());
+            h.update(&bytes);
+        };
+        for Sphere {
+            center,
+            radius,
+            material,
+        } in spheres
+        {
+            object(h, [center.x, center.y, center.z, *radius], *material);
+        }
+        // The count between the lists, so that no sphere can pass for a plane.
+        h.update(&(spheres.len() as u64).to_le_bytes());
+        for Plane {
+            normal,
+            offset,
+            material,
+        } in planes
+        {
+            object(h, [normal.x, normal.y, normal.z, *offset], *material);
+        }
+        h.digest128()
     }
 }
 
@@ -266,4 +307,69 @@ pub enum LightKind {
         /// Unit direction the light travels in.
         direction: DVec3,
     },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Any change that can change a pixel changes the fingerprint: one ulp of a radius, a
+    /// material index, a material's colour, a setting, a light, the camera; the same scene
+    /// built again does not.
+    #[test]
+    fn the_fingerprint_follows_every_value() {
+        let scene = || Scene {
+            settings: RenderSettings::default(),
+            camera: Camera::default(),
+            materials: vec![Material::default()],
+            spheres: vec![Sphere {
+                center: DVec3::new(0.0, 1.0, 2.0),
+                radius: 1.0,
+                material: 0,
+            }],
+            planes: vec![Plane {
+                normal: DVec3::Y,
+                offset: 0.0,
+                material: 0,
+            }],
+            lights: Vec::new(),
+        };
+        let base = scene().fingerprint();
+        assert_eq!(scene().fingerprint(), base);
+        let changes: [fn(&mut Scene); 7] = [
+            |s| s.spheres[0].radius = f64::from_bits(1.0f64.to_bits() + 1),
+            |s| s.planes[0].material = 1,
+            |s| s.materials[0].diffuse.x += 0.25,
+            |s| s.settings.samples = 2,
+            |s| s.settings.shadows = false,
+            |s| s.camera.fov = 50.0,
+            |s| {
+                s.lights.push(Light {
+                    kind: LightKind::Directional {
+                        direction: Light::DIRECTION,
+                    },
+                    ambient: Light::AMBIENT,
+                    diffuse: Light::DIFFUSE,
+                    specular: Light::SPECULAR,
+                })
+            },
+        ];
+        for (i, change) in changes.iter().enumerate() {
+            let mut s = scene();
+            change(&mut s);
+            assert_ne!(s.fingerprint(), base, "change {i}");
+        }
+        // A sphere's numbers moved into the plane list are another scene.
+        let mut moved = scene();
+        moved.spheres.clear();
+        moved.planes.insert(
+            0,
+            Plane {
+                normal: DVec3::new(0.0, 1.0, 2.0),
+                offset: 1.0,
+                material: 0,
+            },
+        );
+        assert_ne!(moved.fingerprint(), base);
+    }
 }
