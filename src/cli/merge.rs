@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use super::{EXIT_OK, EXIT_USAGE, Io};
 use crate::render::bands::BAND_PIXELS;
 use crate::render::merge::{MergedBands, plan};
-use crate::render::output::{Format, write_bands};
+use crate::render::output::write_bands;
 
 /// `rayq merge`
 #[derive(clap::Args, Debug)]
@@ -21,14 +21,7 @@ pub struct MergeArgs {
 /// Every failure is exit 2: a part missing, unreadable or from another render may be there
 /// (or be rendered again) on a retry.
 pub(super) fn run(args: &MergeArgs, io: &mut Io<'_>) -> u8 {
-    let Some(format) = Format::from_path(&args.output) else {
-        super::io_error(
-            io,
-            &format!(
-                "unknown image format for `{}` (expected .png, .ppm, .exr or .hdr)",
-                args.output.display()
-            ),
-        );
+    let Some(format) = super::output_format(&args.output, io) else {
         return EXIT_USAGE;
     };
     let plan = match plan(&args.parts) {

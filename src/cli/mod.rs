@@ -228,6 +228,16 @@ fn read_source(path: &Path, io: &mut Io<'_>) -> Result<Source, String> {
     Source::from_bytes(path.display().to_string(), bytes).map_err(|e| e.to_string())
 }
 
+/// The image format `path`'s extension names; `None` once the problem is printed.
+fn output_format(path: &Path, io: &mut Io<'_>) -> Option<crate::render::output::Format> {
+    let format = crate::render::output::Format::from_path(path);
+    if format.is_none() {
+        let unknown = crate::render::output::OutputError::UnknownExtension(path.to_owned());
+        io_error(io, &unknown.to_string());
+    }
+    format
+}
+
 /// Prints an I/O or usage problem.
 fn io_error(io: &mut Io<'_>, message: &str) {
     let _ = writeln!(io.stderr, "error: {message}");

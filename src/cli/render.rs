@@ -124,16 +124,9 @@ impl RenderArgs {
 pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 {
     let started = Instant::now();
     // Refuse an unknown format before spending time on the scene.
-    if Format::from_path(&args.output).is_none() {
-        super::io_error(
-            io,
-            &format!(
-                "unknown image format for `{}` (expected .png, .ppm, .exr or .hdr)",
-                args.output.display()
-            ),
-        );
+    let Some(format) = super::output_format(&args.output, io) else {
         return EXIT_USAGE;
-    }
+    };
     let source = match super::read_source(&args.file, io) {
         Ok(source) => source,
         Err(message) => {
@@ -177,7 +170,6 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
             return EXIT_USAGE;
         }
     };
-    let format = Format::from_path(&args.output).unwrap_or(Format::Png);
     // Every EXR says what it was rendered from, so that any of them can be merged.
     let tag = (format == Format::Exr).then(|| PartTag {
         scene: format!("{:032x}", scene.fingerprint()),
