@@ -76,7 +76,9 @@ pub fn write_file<E: From<io::Error>>(
     // applies at creation (tempfile's own default is for the owner only).
     #[cfg(unix)]
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
-    let mut tmp = builder.tempfile_in(dir)?;
+    let mut tmp = builder
+        .tempfile_in(dir)
+        .map_err(|e| cannot_create_in(dir, &e))?;
     let _listed = Listed::new(tmp.path());
     // A file rewritten in place (`rayq fmt`, an image rendered again) keeps its permissions.
     if let Ok(existing) = std::fs::metadata(path) {
@@ -91,6 +93,18 @@ pub fn write_file<E: From<io::Error>>(
     // Dropping `tmp` on an error above removed it; a failed rename removes it too.
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
+}
+
+/// A temporary that could not be created, said of the folder: `tempfile` words the error with
+/// the temporary's own random name, which the user never asked for.
+fn cannot_create_in(dir: &Path, e: &io::Error) -> io::Error {
+    // `tempfile` appends ` at path "…"` to the system's own words.
+    let text = e.to_string();
+    let cause = text.split(" at path \"").next().unwrap_or(&text);
+    io::Error::new(
+        e.kind(),
+        format!("cannot create a file in `{}`: {cause}", dir.display()),
+    )
 }
 
 #[cfg(test)]
@@ -108,6 +122,20 @@ mod tests {
         write_file::<io::Error>(&path, |w| w.write_all(b"new")).unwrap();
         let mode = std::fs::metadata(&path).unwrap().permissions().mode();
         assert_eq!(mode & 0o777, 0o640);
+    }
+
+    /// A missing folder is named as the place the file could not go, not by a temporary's
+    /// random name.
+    #[test]
+    fn a_missing_folder_is_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("nowhere").join("out.txt");
+        let e = write_file::<io::Error>(&path, |w| w.write_all(b"new")).unwrap_err();
+        let text = e.to_string();
+        assert_eq!(e.kind(), io::ErrorKind::NotFound);
+        assert!(text.starts_with("cannot create a file in `"), "{text}");
+        assert!(text.contains("nowhere`: "), "{text}");
+        assert!(!text.contains(TEMP_PREFIX), "{text}");
     }
 
     #[test]
