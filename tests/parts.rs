@@ -59,12 +59,9 @@ impl Frame {
         let set = extra.join("");
         (0..n)
             .map(|i| {
-                let out = self.path(&format!("part{set}-{n}-{i}.exr"));
                 let tile = format!("{i}/{n}");
-                let mut args = vec!["render", s(&self.scene), "--tile", &tile, "-o", s(&out)];
-                args.extend_from_slice(extra);
-                expect(0, &args);
-                out
+                let args = [&["--tile", tile.as_str()], extra].concat();
+                self.render(&format!("part{set}-{n}-{i}.exr"), &args)
             })
             .collect()
     }
@@ -79,10 +76,17 @@ impl Frame {
         out
     }
 
-    fn full(&self, name: &str) -> PathBuf {
+    /// Renders the scene with `extra` arguments into `name`; returns its path.
+    fn render(&self, name: &str, extra: &[&str]) -> PathBuf {
         let out = self.path(name);
-        expect(0, &["render", s(&self.scene), "-o", s(&out)]);
+        let mut args = vec!["render", s(&self.scene), "-o", s(&out)];
+        args.extend_from_slice(extra);
+        expect(0, &args);
         out
+    }
+
+    fn full(&self, name: &str) -> PathBuf {
+        self.render(name, &[])
     }
 }
 
@@ -150,14 +154,7 @@ fn strips_and_regions_merge_exactly() {
     let parts: Vec<PathBuf> = regions
         .iter()
         .enumerate()
-        .map(|(i, r)| {
-            let out = frame.path(&format!("region-{i}.exr"));
-            expect(
-                0,
-                &["render", s(&frame.scene), "--region", r, "-o", s(&out)],
-            );
-            out
-        })
+        .map(|(i, r)| frame.render(&format!("region-{i}.exr"), &["--region", r]))
         .collect();
     let merged = decoded_f32(&frame.merge(&parts, "regions.exr"));
     assert!(
@@ -167,18 +164,7 @@ fn strips_and_regions_merge_exactly() {
             .all(|(a, b)| a.to_bits() == b.to_bits())
     );
     // A region written as PNG holds the region's pixels alone.
-    let crop = frame.path("crop.png");
-    expect(
-        0,
-        &[
-            "render",
-            s(&frame.scene),
-            "--region",
-            "5,13,37,20",
-            "-o",
-            s(&crop),
-        ],
-    );
+    let crop = frame.render("crop.png", &["--region", "5,13,37,20"]);
     let crop = image::open(&crop).unwrap();
     assert_eq!((crop.width(), crop.height()), (32, 7));
 }
@@ -227,20 +213,7 @@ fn merge_refuses_parts_that_do_not_make_one_frame() {
         err.contains("different renders") && err.contains("fingerprints"),
         "{err}"
     );
-    let wider = frame.path("wider.exr");
-    expect(
-        0,
-        &[
-            "render",
-            s(&frame.scene),
-            "--tile",
-            "6/7",
-            "--width",
-            "50",
-            "-o",
-            s(&wider),
-        ],
-    );
+    let wider = frame.render("wider.exr", &["--tile", "6/7", "--width", "50"]);
     let mut mixed: Vec<&PathBuf> = seven[..6].iter().collect();
     mixed.push(&wider);
     let err = merge(&mixed);

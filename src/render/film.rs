@@ -142,15 +142,13 @@ pub fn try_buffer<T: Send>(
     fill: impl FnOnce(&mut Vec<T>),
 ) -> Result<Vec<T>, OutOfMemory> {
     let mut v = Vec::new();
-    v.try_reserve_exact(n).map_err(|_| OutOfMemory {
-        bytes: (n as u64).saturating_mul(size_of::<T>() as u64),
-    })?;
+    reserve(&mut v, n)?;
     fill(&mut v);
     Ok(v)
 }
 
 /// Empties `v` and makes room for `n` values in it, or [`OutOfMemory`].
-fn reserve<T>(v: &mut Vec<T>, n: usize) -> Result<(), OutOfMemory> {
+pub(crate) fn reserve<T>(v: &mut Vec<T>, n: usize) -> Result<(), OutOfMemory> {
     v.clear();
     v.try_reserve_exact(n).map_err(|_| OutOfMemory {
         bytes: (n as u64).saturating_mul(size_of::<T>() as u64),

@@ -234,12 +234,7 @@ impl BandSource for MergedBands<'_> {
             self.next_part += 1;
         }
         let n = 3 * band.pixels() as usize;
-        self.rgb.clear();
-        self.rgb
-            .try_reserve_exact(n)
-            .map_err(|_| super::film::OutOfMemory {
-                bytes: 4 * n as u64,
-            })?;
+        super::film::reserve(&mut self.rgb, n)?;
         self.rgb.resize(n, 0.0);
         for part in &mut self.open {
             part.read_rows(band, &mut self.rgb)?;

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use image::ImageError;
 
 use super::RenderError;
-use super::film::{Film, Image, OutOfMemory, to_u8};
+use super::film::{Film, Image, OutOfMemory, reserve, to_u8};
 use super::region::Region;
 
 /// The output formats, chosen by file extension.
@@ -209,10 +209,7 @@ impl Pixels<'_> {
     fn rgb8_into(&self, out: &mut Vec<u8>) -> Result<(), OutOfMemory> {
         match self {
             Pixels::Rgb(rgb) => {
-                out.clear();
-                out.try_reserve_exact(rgb.len()).map_err(|_| OutOfMemory {
-                    bytes: rgb.len() as u64,
-                })?;
+                reserve(out, rgb.len())?;
                 out.extend(rgb.iter().map(|&v| to_u8(v)));
                 Ok(())
             }
