@@ -18,10 +18,11 @@ pub fn scene_text(scene: &Scene) -> String {
     };
     let _ = writeln!(
         out,
-        "render {{ width: {}, height: {}, samples: {}, max_depth: {}, cutoff: {}, epsilon: {epsilon}, background: {}, ambient: {}, lighting: {}, shadows: {}, reflections: {}, refractions: {} }}",
+        "render {{ width: {}, height: {}, samples: {}, adaptive: {}, max_depth: {}, cutoff: {}, epsilon: {epsilon}, background: {}, ambient: {}, lighting: {}, shadows: {}, reflections: {}, refractions: {} }}",
         s.width,
         s.height,
         s.samples,
+        number(s.adaptive),
         s.max_depth,
         number(s.cutoff),
         color(s.background),

@@ -97,8 +97,13 @@ pub struct RenderSettings {
     pub width: u32,
     /// Image height in pixels, at least 1.
     pub height: u32,
-    /// Anti-aliasing samples per pixel, at least 1.
+    /// Anti-aliasing samples per pixel, at least 1: the most any pixel gets when
+    /// [`RenderSettings::adaptive`] is on, every pixel's count when it is off.
     pub samples: u32,
+    /// Adaptive supersampling threshold in [0, 1]: a pixel gets more samples only where its
+    /// samples, or its neighbours' centres, differ by more than this (`render/adaptive.rs`);
+    /// 0 samples every pixel `samples` times.
+    pub adaptive: f64,
     /// Bounces after the eye ray (eye rays have depth 0).
     pub max_depth: u32,
     /// Rays whose largest weight component falls below this are not traced (0 turns it off).
@@ -124,6 +129,7 @@ pub const DEFAULT_SETTINGS: RenderSettings = RenderSettings {
     width: 800,
     height: 600,
     samples: 1,
+    adaptive: 0.0,
     max_depth: 5,
     cutoff: 1.0 / 255.0,
     epsilon: Epsilon::Auto,

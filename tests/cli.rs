@@ -307,6 +307,12 @@ fn render_usage_errors_exit_2() {
         rayq(&["render", "-", "-o", &out, "--epsilon", "-1"], SMALL).0,
         2
     );
+    let (status, _, err) = rayq(&["render", "-", "-o", &out, "--adaptive", "1.5"], SMALL);
+    assert_eq!(status, 2);
+    assert!(
+        err.contains("the adaptive threshold must be in [0, 1], found 1.5"),
+        "{err}"
+    );
     let (status, _, err) = rayq(
         &[
             "render",

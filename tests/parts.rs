@@ -286,3 +286,43 @@ fn a_large_image_renders_in_bounded_memory() {
     assert_eq!(&bytes[..header.len()], header);
     assert_eq!(bytes.len(), header.len() + 3 * 4096 * 4096);
 }
+
+/// Adaptive sampling across parts: strips cut through tile rows and rectangles off the tile
+/// grid merge to the single render bit for bit, since a refinement decision at a part's edge
+/// reads the centres beyond it.
+#[test]
+fn adaptive_parts_merge_exactly() {
+    let scene = SCENE.replace("samples: 4", "samples: 16, adaptive: 0.04");
+    let frame = Frame::new(&scene);
+    let full = frame.path("full.exr");
+    let err = expect(0, &["render", s(&frame.scene), "-o", s(&full), "--stats"]);
+    assert!(err.contains("pixels refined (adaptive)"), "{err}");
+    let exr = decoded_f32(&full);
+    for parts in [
+        frame.parts(13, &[]),
+        ["0,0,19,101", "19,0,48,101", "0,101,48,250"]
+            .iter()
+            .enumerate()
+            .map(|(i, r)| frame.render(&format!("a-region-{i}.exr"), &["--region", r]))
+            .collect(),
+    ] {
+        let merged = decoded_f32(&frame.merge(&parts, "merged.exr"));
+        assert!(
+            merged.len() == exr.len()
+                && merged
+                    .iter()
+                    .zip(&exr)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+    }
+    // A part rendered with another threshold is another scene.
+    let other = frame.render("other.exr", &["--tile", "0/13", "--adaptive", "0.2"]);
+    let mut parts = frame.parts(13, &[]);
+    parts[0] = other;
+    let out = frame.path("refused.exr");
+    let mut args = vec!["merge"];
+    args.extend(parts.iter().map(|p| s(p)));
+    args.extend(["-o", s(&out)]);
+    let err = expect(2, &args);
+    assert!(err.contains("scene"), "{err}");
+}

@@ -1,5 +1,6 @@
 //! Integration tests, by capability, as modules of one test binary so it compiles once.
 
+mod adaptive;
 mod check;
 mod cli;
 mod comments;

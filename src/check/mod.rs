@@ -558,6 +558,7 @@ impl<'s> Checker<'s> {
                 width: b.width,
                 height: b.height,
                 samples: b.samples,
+                adaptive: b.adaptive,
                 max_depth: b.max_depth,
                 cutoff: b.cutoff,
                 epsilon: b.epsilon,

@@ -96,7 +96,7 @@ impl Schema {
 }
 
 /// The most properties any block has.
-pub const MAX_PROPS: usize = 12;
+pub const MAX_PROPS: usize = 13;
 
 /// Where a property is written: its name and its value.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -348,6 +348,8 @@ block! {
         height: Integer [default = DEFAULT_SETTINGS.height] Range::Int(1, MAX_DIMENSION);
         /// Anti-aliasing samples per pixel.
         samples: Integer [default = DEFAULT_SETTINGS.samples] Range::Int(1, MAX_SAMPLES);
+        /// Adaptive supersampling: more samples only where colours differ by more than this.
+        adaptive: Number [default = DEFAULT_SETTINGS.adaptive] Range::Unit;
         /// Bounces after the eye ray (eye rays have depth 0).
         max_depth: Integer [default = DEFAULT_SETTINGS.max_depth] Range::Int(0, MAX_DEPTH);
         /// A ray whose largest weight component is below this is not traced; 0 turns it off.

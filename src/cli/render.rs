@@ -32,6 +32,10 @@ pub struct RenderArgs {
     /// Anti-aliasing samples per pixel.
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_SAMPLES)))]
     samples: Option<u32>,
+    /// Adaptive supersampling threshold in [0, 1]: pixels get more samples, up to
+    /// `--samples`, only where colours differ by more than this (0: every pixel alike).
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_adaptive)]
+    adaptive: Option<f64>,
     /// Bounces after the eye ray.
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(0..=i64::from(MAX_DEPTH)))]
     max_depth: Option<u32>,
@@ -78,13 +82,22 @@ pub struct RenderArgs {
 }
 
 fn parse_cutoff(text: &str) -> Result<f64, String> {
+    parse_unit(text, "the cutoff")
+}
+
+fn parse_adaptive(text: &str) -> Result<f64, String> {
+    parse_unit(text, "the adaptive threshold")
+}
+
+/// A number in [0, 1].
+fn parse_unit(text: &str, what: &str) -> Result<f64, String> {
     let x: f64 = text
         .parse()
         .map_err(|_| format!("`{text}` is not a number"))?;
     if (0.0..=1.0).contains(&x) {
         Ok(x)
     } else {
-        Err(format!("the cutoff must be in [0, 1], found {text}"))
+        Err(format!("{what} must be in [0, 1], found {text}"))
     }
 }
 
@@ -111,6 +124,7 @@ impl RenderArgs {
         s.width = self.width.unwrap_or(s.width);
         s.height = self.height.unwrap_or(s.height);
         s.samples = self.samples.unwrap_or(s.samples);
+        s.adaptive = self.adaptive.unwrap_or(s.adaptive);
         s.max_depth = self.max_depth.unwrap_or(s.max_depth);
         s.cutoff = self.cutoff.unwrap_or(s.cutoff);
         s.epsilon = self.epsilon.unwrap_or(s.epsilon);
@@ -246,7 +260,15 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
             write: write_time,
             total: started.elapsed(),
         };
-        let _ = write!(io.stderr, "{}", stats_text(&stats, &times));
+        let _ = write!(
+            io.stderr,
+            "{}",
+            stats_text(
+                &stats,
+                &times,
+                prepared.adaptive > 0.0 && prepared.samples > 1
+            )
+        );
     }
     EXIT_OK
 }
@@ -263,12 +285,32 @@ struct Times {
     total: Duration,
 }
 
+/// The `--stats` line on samples: per pixel, mean and most, and with adaptive sampling the
+/// share of pixels refined.
+fn samples_text(stats: &RayStats, adaptive: bool) -> String {
+    let mean = stats.samples as f64 / stats.pixels.max(1) as f64;
+    if adaptive {
+        format!(
+            "samples: {mean:.2} per pixel, at most {}; {:.1}% of {} pixels refined (adaptive)",
+            stats.max_samples,
+            100.0 * stats.refined as f64 / stats.pixels.max(1) as f64,
+            stats.pixels
+        )
+    } else {
+        format!(
+            "samples: {mean:.0} per pixel, {} pixels (uniform)",
+            stats.pixels
+        )
+    }
+}
+
 /// The `--stats` report.
-fn stats_text(stats: &RayStats, t: &Times) -> String {
+fn stats_text(stats: &RayStats, t: &Times, adaptive: bool) -> String {
     let mrays = stats.total() as f64 / t.trace.as_secs_f64().max(1e-9) / 1e6;
     format!(
         "rays: {} eye, {} reflection, {} refraction, {} light ({} blocked), {} cut off, {} over \
          the budget; {} in all\n\
+         {}\n\
          time: prepare {:.3} s, trace {:.3} s ({mrays:.1} Mrays/s), write {:.3} s, total {:.3} s\n",
         stats.eye,
         stats.reflection,
@@ -278,6 +320,7 @@ fn stats_text(stats: &RayStats, t: &Times) -> String {
         stats.cut_off,
         stats.over_budget,
         stats.total(),
+        samples_text(stats, adaptive),
         t.prepare.as_secs_f64(),
         t.trace.as_secs_f64(),
         t.write.as_secs_f64(),

@@ -109,6 +109,17 @@ fn large_to_f64(sum: u128) -> f64 {
     sum as f64
 }
 
+/// The colour of one sample from its three fixed-point channel sums.
+#[inline]
+pub(crate) fn sample_value(sums: &[u128]) -> Vec3 {
+    let scale = 1.0 / FIXED_ONE;
+    Vec3::new(
+        channel(sums[0], scale),
+        channel(sums[1], scale),
+        channel(sums[2], scale),
+    )
+}
+
 /// One channel to 8 bits: clamp to [0, 1] (NaN to 0), scale, round half up (`+ ½` and
 /// truncate: `f32::round` is a libm call on baseline x86-64).
 #[inline]
@@ -232,6 +243,31 @@ impl Film {
             let start = (y0 as usize + row) * stride + 3 * x0 as usize;
             for (dst, &v) in self.values[start..start + chunk.len()].iter().zip(chunk) {
                 dst.store(channel(v, scale).to_bits(), Ordering::Relaxed);
+            }
+        }
+    }
+
+    /// [`Film::publish`] for pixels with sample counts of their own (adaptive sampling): each
+    /// pixel's sums over its count in `counts` (one per pixel of the rectangle); a pixel with no
+    /// samples yet keeps what the film shows. A pixel with the film's sample count comes out
+    /// exactly as [`Film::publish`] gives it.
+    pub(crate) fn publish_counted(&self, x0: u32, y0: u32, w: u32, sums: &[u128], counts: &[u32]) {
+        let stride = 3 * self.width() as usize;
+        let (x0, y0) = (x0 - self.window.x0, y0 - self.window.y0);
+        let rows = sums
+            .chunks_exact(3 * w as usize)
+            .zip(counts.chunks_exact(w as usize));
+        for (row, (chunk, counts)) in rows.enumerate() {
+            let start = (y0 as usize + row) * stride + 3 * x0 as usize;
+            let dst = self.values[start..start + chunk.len()].chunks_exact(3);
+            for ((dst, sums), &count) in dst.zip(chunk.chunks_exact(3)).zip(counts) {
+                if count == 0 {
+                    continue;
+                }
+                let scale = 1.0 / (FIXED_ONE * f64::from(count));
+                for (d, &v) in dst.iter().zip(sums) {
+                    d.store(channel(v, scale).to_bits(), Ordering::Relaxed);
+                }
             }
         }
     }

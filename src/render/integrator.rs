@@ -16,6 +16,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 use glam::Vec3;
 
+use super::adaptive::AdaptiveTile;
 use super::bvh::TraversalStack;
 use super::film::{Film, TileSums};
 use super::media::MediaStack;
@@ -75,6 +76,16 @@ struct LightRay {
     /// `w · att · spot · (diffuse + specular)`, evaluated at the hit.
     contribution: Vec3,
     pixel: u32,
+}
+
+/// One eye ray to feed: a sample of a frame pixel, and the slot of the tile's sums it adds to
+/// (the pixel within the tile, or in adaptive passes the sample's own slot).
+#[derive(Clone, Copy, Debug)]
+struct EyeSample {
+    x: u32,
+    y: u32,
+    sample: u32,
+    slot: u32,
 }
 
 /// A rectangle of pixels: a tile of the fixed grid, clipped to the film's window.
@@ -193,7 +204,12 @@ struct Worker<'a> {
     /// stack holds at most one waiting sibling per depth below the deepest level plus two at the
     /// deepest, and depths run from 1 to `max_depth`: at most `max_depth + 1` rays.
     spill: Vec<ObjectRay>,
+    /// The tile's sums by slot: per pixel, or per ring cell or sample in adaptive passes.
     sums: TileSums,
+    /// Adaptive sampling's state for the tile.
+    adaptive: AdaptiveTile,
+    /// Whether the tile is sampled adaptively (its pixels are then in `adaptive`).
+    adaptive_tile: bool,
     stack: TraversalStack,
     stats: RayStats,
     /// Rays traced but not yet added to the shared count.
@@ -223,6 +239,8 @@ impl<'a> Worker<'a> {
                     .min(crate::limits::MAX_DEPTH as usize),
             ),
             sums: TileSums::default(),
+            adaptive: AdaptiveTile::default(),
+            adaptive_tile: false,
             stack: TraversalStack::default(),
             stats: RayStats::default(),
             unreported: 0,
@@ -245,14 +263,111 @@ impl<'a> Worker<'a> {
         self.tile = tile;
         self.stats = RayStats::default();
         let pixels = (tile.w * tile.h) as usize;
-        self.sums.reset(pixels);
-        let total = pixels as u64 * u64::from(self.samples);
+        self.adaptive_tile = self.scene.adaptive > 0.0 && self.samples > 1;
+        if self.adaptive_tile {
+            self.render_adaptive()?;
+        } else {
+            self.sums.reset(pixels);
+            let (w, samples) = (tile.w, u64::from(self.samples));
+            // Pixel-major, then sample.
+            self.trace_eye_rays(pixels as u64 * samples, |i| {
+                let pixel = (i / samples) as u32;
+                EyeSample {
+                    x: tile.x0 + pixel % w,
+                    y: tile.y0 + pixel / w,
+                    sample: (i % samples) as u32,
+                    slot: pixel,
+                }
+            })?;
+            self.stats.samples = pixels as u64 * samples;
+            self.stats.max_samples = self.samples;
+        }
+        self.stats.pixels = pixels as u64;
+        self.publish();
+        self.shared
+            .rays_done
+            .fetch_add(std::mem::take(&mut self.unreported), Ordering::Relaxed);
+        self.shared
+            .pixels_done
+            .fetch_add(pixels as u64, Ordering::Relaxed);
+        if self.since_progress >= self.shared.progress_every {
+            self.since_progress = 0;
+            self.shared.report();
+        }
+        Ok(self.stats)
+    }
+
+    /// The tile by adaptive sampling (`adaptive.rs`): the centres of the tile and of the ring
+    /// around it, then passes of more samples for the pixels still refined, each published.
+    fn render_adaptive(&mut self) -> Result<(), RenderError> {
+        let tile = self.tile;
+        let threshold = self.scene.adaptive;
+        let samples = self.samples;
+        let mut a = std::mem::take(&mut self.adaptive);
+        a.begin((tile.x0, tile.y0), (tile.w, tile.h), self.scene.frame);
+        self.sums.reset(((tile.w + 2) * (tile.h + 2)) as usize);
+        let traced = self.trace_eye_rays(a.cells.len() as u64, |i| {
+            let cell = a.cells[i as usize];
+            let (x, y) = a.cell_pixel(cell);
+            EyeSample {
+                x,
+                y,
+                sample: 0,
+                slot: cell,
+            }
+        });
+        a.after_centres(&self.sums.sums, threshold);
+        let mut have = 1;
+        let mut result = traced;
+        while result.is_ok() && !a.refine.is_empty() && have < samples {
+            self.adaptive = std::mem::take(&mut a);
+            self.publish();
+            a = std::mem::take(&mut self.adaptive);
+            let next = super::adaptive::next_count(have, samples);
+            let batch = next - have;
+            // In chunks of pixels, so the sums stay bounded (`PASS_SLOTS`).
+            let per_chunk = (super::adaptive::PASS_SLOTS / batch as usize).max(1);
+            let mut first = 0;
+            while result.is_ok() && first < a.refine.len() {
+                let chunk = &a.refine[first..a.refine.len().min(first + per_chunk)];
+                self.sums.reset(chunk.len() * batch as usize);
+                result = self.trace_eye_rays(chunk.len() as u64 * u64::from(batch), |i| {
+                    let p = chunk[(i / u64::from(batch)) as usize];
+                    EyeSample {
+                        x: tile.x0 + p % tile.w,
+                        y: tile.y0 + p / tile.w,
+                        sample: have + (i % u64::from(batch)) as u32,
+                        slot: i as u32,
+                    }
+                });
+                let n = chunk.len();
+                a.after_batch(first, &self.sums.sums, (batch, next), samples, threshold);
+                first += n;
+            }
+            a.end_pass();
+            have = next;
+        }
+        let (refined, total) = a.totals();
+        self.stats.refined = refined;
+        self.stats.samples = total;
+        self.stats.max_samples = have;
+        self.adaptive = a;
+        result
+    }
+
+    /// Traces `total` eye rays, the `i`-th from `eye(i)`, and everything they spawn, into the
+    /// tile's sums by slot.
+    fn trace_eye_rays(
+        &mut self,
+        total: u64,
+        eye: impl Fn(u64) -> EyeSample,
+    ) -> Result<(), RenderError> {
         // Keep half the queue free for the children of the rays in it.
         let feed_limit = (self.objects.capacity() / 2).max(1);
         let mut next = 0u64;
         loop {
             while next < total && self.objects.len() < feed_limit {
-                let ray = self.eye_ray(next);
+                let ray = self.eye_ray(eye(next));
                 // Cannot fail: the queue is below its capacity.
                 let _ = self.objects.push(ray);
                 self.stats.eye += 1;
@@ -277,48 +392,38 @@ impl<'a> Worker<'a> {
             }
         }
         self.drain_lights();
-        self.publish();
-        self.shared
-            .rays_done
-            .fetch_add(std::mem::take(&mut self.unreported), Ordering::Relaxed);
-        self.shared
-            .pixels_done
-            .fetch_add(pixels as u64, Ordering::Relaxed);
-        if self.since_progress >= self.shared.progress_every {
-            self.since_progress = 0;
-            self.shared.report();
-        }
-        Ok(self.stats)
+        Ok(())
     }
 
-    /// The eye ray with index `i` within the tile (pixel-major, then sample).
-    fn eye_ray(&self, i: u64) -> ObjectRay {
-        let samples = u64::from(self.samples);
-        let pixel = (i / samples) as u32;
-        let sample = (i % samples) as u32;
-        let (lx, ly) = (pixel % self.tile.w, pixel / self.tile.w);
+    /// The eye ray of one sample.
+    fn eye_ray(&self, e: EyeSample) -> ObjectRay {
         // Normalised in f32, which is cheaper than an f64 square root and division per eye ray.
         let d = self
             .scene
             .camera
-            .direction_unnormalized(self.tile.x0 + lx, self.tile.y0 + ly, sample)
+            .direction_unnormalized(e.x, e.y, e.sample)
             .as_vec3()
             .normalize();
         ObjectRay {
             o: Vec3::ZERO,
             d,
             w: Vec3::ONE,
-            pixel,
+            pixel: e.slot,
             depth: 0,
             budget: super::budget::RAYS_PER_SAMPLE as u16,
             media: self.scene.eye_media,
         }
     }
 
+    /// Publishes the tile's pixels as they stand.
     fn publish(&self) {
-        self.shared
-            .film
-            .publish(self.tile.x0, self.tile.y0, self.tile.w, &self.sums.sums);
+        let (film, t) = (self.shared.film, self.tile);
+        if self.adaptive_tile {
+            let a = &self.adaptive;
+            film.publish_counted(t.x0, t.y0, t.w, &a.pixel_sums, &a.counts);
+        } else {
+            film.publish(t.x0, t.y0, t.w, &self.sums.sums);
+        }
     }
 
     fn report_progress(&mut self) {

@@ -12,6 +12,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 #![warn(missing_docs)]
 
+pub mod adaptive;
 pub mod bands;
 pub mod budget;
 pub mod bvh;
@@ -102,6 +103,15 @@ pub struct RayStats {
     pub cut_off: u64,
     /// Reflection and refraction rays not spawned because their sample's ray budget was spent.
     pub over_budget: u64,
+    /// Pixels rendered into the film.
+    pub pixels: u64,
+    /// Samples of those pixels, all together (eye rays traced only for an adaptive decision
+    /// are not among them).
+    pub samples: u64,
+    /// The most samples any pixel got.
+    pub max_samples: u32,
+    /// Pixels adaptive sampling gave more than one sample (0 for uniform sampling).
+    pub refined: u64,
 }
 
 impl RayStats {
@@ -120,6 +130,10 @@ impl AddAssign for RayStats {
         self.blocked += o.blocked;
         self.cut_off += o.cut_off;
         self.over_budget += o.over_budget;
+        self.pixels += o.pixels;
+        self.samples += o.samples;
+        self.max_samples = self.max_samples.max(o.max_samples);
+        self.refined += o.refined;
     }
 }
 

@@ -176,8 +176,10 @@ pub struct PreparedScene {
     pub refractions: bool,
     /// The frame's width and height in pixels.
     pub frame: (u32, u32),
-    /// Samples per pixel (at least 1).
+    /// Samples per pixel (at least 1); with adaptive sampling, the most a pixel gets.
     pub samples: u32,
+    /// Adaptive sampling threshold (`adaptive.rs`); 0 samples every pixel alike.
+    pub adaptive: f32,
 }
 
 impl PreparedScene {
@@ -330,6 +332,12 @@ impl PreparedScene {
             refractions: s.refractions,
             frame: (s.width, s.height),
             samples: s.samples.max(1),
+            // A positive threshold stays positive in f32, so it still turns adaptive sampling on.
+            adaptive: if s.adaptive > 0.0 {
+                (s.adaptive as f32).max(f32::MIN_POSITIVE)
+            } else {
+                0.0
+            },
         };
         prepared.eye_media = prepared.media_at_eye();
         Ok(prepared)

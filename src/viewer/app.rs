@@ -418,6 +418,13 @@ impl ViewerApp {
                 "Samples",
                 DragValue::new(&mut s.samples).range(1..=MAX_SAMPLES),
             );
+            // 0 is uniform sampling; above it, pixels get more samples only where colours
+            // differ by more than the threshold (up to Samples).
+            let adaptive = DragValue::new(&mut s.adaptive)
+                .range(0.0..=1.0)
+                .speed(1e-3)
+                .max_decimals(3);
+            row(ui, "Adaptive", adaptive);
             let rays = DragValue::new(&mut s.rays_per_update)
                 .range(1..=1u64 << 24)
                 .speed(256);

@@ -67,8 +67,10 @@ pub struct Settings {
     pub cutoff: f64,
     /// Bounces after the eye ray.
     pub max_depth: u32,
-    /// Samples per pixel.
+    /// Samples per pixel (with adaptive sampling, the most a pixel gets).
     pub samples: u32,
+    /// Adaptive sampling threshold in [0, 1]; 0 samples every pixel alike.
+    pub adaptive: f64,
     /// Rays a worker traces between preview updates.
     pub rays_per_update: u64,
 }
@@ -100,6 +102,7 @@ impl Settings {
             cutoff: s.cutoff,
             max_depth: s.max_depth,
             samples: s.samples,
+            adaptive: s.adaptive,
             rays_per_update: DEFAULT_RAYS_PER_UPDATE,
         }
     }
@@ -127,6 +130,7 @@ impl Settings {
             width,
             height,
             samples: self.samples.clamp(1, MAX_SAMPLES),
+            adaptive: finite_non_negative(self.adaptive, 0.0).min(1.0),
             max_depth: self.max_depth.min(MAX_DEPTH),
             cutoff: finite_non_negative(self.cutoff, file.cutoff),
             epsilon: if self.epsilon_auto {
@@ -191,7 +195,11 @@ mod tests {
         s.epsilon_auto = false;
         s.epsilon = -1.0;
         s.width = u32::MAX;
+        s.adaptive = f64::INFINITY;
         let r = s.to_render(&file);
+        assert_eq!(r.adaptive, 0.0);
+        s.adaptive = 2.0;
+        assert_eq!(s.to_render(&file).adaptive, 1.0);
         assert_eq!(r.samples, 1);
         assert_eq!(r.cutoff, file.cutoff);
         assert_eq!(r.epsilon, Epsilon::Fixed(0.0));
