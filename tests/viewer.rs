@@ -275,3 +275,26 @@ fn dragging_the_image_orbits_around_the_look_at_point() {
     let d = |c: &rayq::scene::Camera| c.eye.distance(c.look_at);
     assert!((d(&after) - d(&before)).abs() < 1e-9 * d(&before));
 }
+
+/// The Raytracer panel has the threshold, the file's value fills it, and the settled preview
+/// is the adaptive image `rayq render` makes of the same scene.
+#[test]
+fn the_viewer_renders_adaptively() {
+    let text = SCENE.replace("max_depth: 4", "max_depth: 4, samples: 16, adaptive: 0.05");
+    let (_dir, path) = scene_file("adaptive", &text);
+    let mut h = harness(&path);
+    settle(&mut h);
+    assert_eq!(h.state().settings().adaptive, 0.05);
+    let _ = h.get_by_label("Adaptive");
+    let (_, shown) = preview(&h);
+    let (_, compiled) = rayq::compile_str("scene.scene", &text);
+    let scene = compiled.scene.unwrap();
+    let image =
+        rayq::render::render_image(&scene, &rayq::render::RenderOptions::default()).unwrap();
+    assert!(shown == image.to_rgb8());
+    // Not the uniform image: the threshold left flat pixels at one sample.
+    let mut uniform = scene.clone();
+    uniform.settings.adaptive = 0.0;
+    let uniform = rayq::render::render_image(&uniform, &rayq::render::RenderOptions::default());
+    assert!(shown != uniform.unwrap().to_rgb8());
+}
