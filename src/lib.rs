@@ -14,6 +14,7 @@ pub mod fmt;
 pub mod limits;
 pub mod lower;
 pub mod lsp;
+pub mod nff;
 pub mod render;
 pub mod scene;
 pub mod source;

@@ -9,6 +9,7 @@ mod fmt;
 mod hard;
 mod language;
 mod lsp;
+mod nff;
 mod numerics;
 mod parse;
 mod parts;

@@ -14,6 +14,7 @@ use crate::render::output::{Format, ImageHeader, OutputError, PartTag, write_ban
 use crate::render::region::{PartIndex, Region};
 use crate::render::{Progress, RayStats, RenderOptions};
 use crate::scene::{Epsilon, Scene};
+use crate::source::Source;
 
 /// `rayq render`
 #[derive(clap::Args, Debug)]
@@ -148,22 +149,16 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
             return EXIT_USAGE;
         }
     };
-    let compiled = crate::compile(&source, &args.front.options());
-    let _ = write!(
-        io.stderr,
-        "{}",
-        render_all_human(&compiled.diagnostics, &source, io.style)
-    );
-    let Some(mut scene) = compiled.scene else {
-        let _ = writeln!(
-            io.stderr,
-            "{}: not rendered; the output was not written",
-            source.name()
-        );
-        if compiled.diagnostics.has_io_errors() {
-            return EXIT_USAGE;
+    let mut scene = match scene_of(args, &source, io) {
+        Ok(scene) => scene,
+        Err(code) => {
+            let _ = writeln!(
+                io.stderr,
+                "{}: not rendered; the output was not written",
+                source.name()
+            );
+            return code;
         }
-        return EXIT_SCENE_ERRORS;
     };
     args.apply(&mut scene);
     let options = RenderOptions {
@@ -271,6 +266,47 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
         );
     }
     EXIT_OK
+}
+
+/// The scene of `source`: NFF (by the `.nff` extension) or the scene language, its diagnostics
+/// printed; if it has none, the exit code: [`EXIT_SCENE_ERRORS`], or [`EXIT_USAGE`] where an
+/// I/O error (out of memory) stopped the checker.
+fn scene_of(args: &RenderArgs, source: &Source, io: &mut Io<'_>) -> Result<Scene, u8> {
+    if args
+        .file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("nff"))
+    {
+        return match crate::nff::read(source.text()) {
+            Ok(nff) => {
+                for w in &nff.warnings {
+                    let _ = writeln!(
+                        io.stderr,
+                        "warning: {}:{}: {}",
+                        source.name(),
+                        w.line,
+                        w.message
+                    );
+                }
+                Ok(nff.scene)
+            }
+            Err(e) => {
+                let _ = writeln!(io.stderr, "error: {}:{e}", source.name());
+                Err(EXIT_SCENE_ERRORS)
+            }
+        };
+    }
+    let compiled = crate::compile(source, &args.front.options());
+    let _ = write!(
+        io.stderr,
+        "{}",
+        render_all_human(&compiled.diagnostics, source, io.style)
+    );
+    match compiled.scene {
+        Some(scene) => Ok(scene),
+        None if compiled.diagnostics.has_io_errors() => Err(EXIT_USAGE),
+        None => Err(EXIT_SCENE_ERRORS),
+    }
 }
 
 /// Where a render's time went.

@@ -1,0 +1,84 @@
+//! NFF input: the SPD sphereflake (balls, size 4) reads, renders, and traces the rays the SPD
+//! publishes for it.
+
+use std::process::Command;
+
+const BALLS4: &str = include_str!("../assets/spd/balls4.nff");
+
+/// The SPD's statistics for balls at 513×513, depth 5 (Haines, "A Proposal for Standard
+/// Graphics Environments", IEEE CG&A 1987, and the SPD's README): eye rays 263,169 (all hit),
+/// reflection rays 175,095, shadow rays 954,368. A classical tracer lands within about 10%.
+#[test]
+fn balls4_traces_the_rays_the_spd_publishes() {
+    let nff = rayq::nff::read(BALLS4).unwrap();
+    let mut scene = nff.scene;
+    assert_eq!(scene.spheres.len(), 7381);
+    assert_eq!((scene.planes.len(), scene.lights.len()), (1, 3));
+    assert_eq!(nff.warnings.len(), 1, "the floor polygon became a plane");
+    scene.settings.width = 513;
+    scene.settings.height = 513;
+    let film = rayq::render::Film::try_for_scene(&scene).unwrap();
+    let stats = rayq::render::render(
+        &scene,
+        &rayq::render::RenderOptions::default(),
+        &film,
+        &std::sync::atomic::AtomicBool::new(false),
+        &|_| {},
+    )
+    .unwrap();
+    assert_eq!(stats.eye, 263_169);
+    let near = |got: u64, want: f64| (got as f64 / want - 1.0).abs() <= 0.10;
+    assert!(near(stats.reflection, 175_095.0), "{stats:?}");
+    assert!(near(stats.light, 954_368.0), "{stats:?}");
+}
+
+#[test]
+fn render_reads_nff_by_its_extension_and_says_where_it_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("one.nff");
+    std::fs::write(
+        &good,
+        "v\nfrom 0 -5 0\nat 0 0 0\nup 0 0 1\nangle 30\nhither 0\nresolution 8 6\n\
+         l 3 -3 3\nf 1 0 0 1 0 1 0 1\np 3\n-9 -9 -1\n9 -9 -1\n0 9 -1\ns 0 0 0 1\n",
+    )
+    .unwrap();
+    let out = dir.path().join("one.png");
+    let run = |file: &std::path::Path| {
+        let o = Command::new(env!("CARGO_BIN_EXE_rayq"))
+            .args([
+                "render",
+                file.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (code, err) = run(&good);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("one.nff:10: the polygon of 3 vertices became the infinite plane"));
+    let image = image::open(&out).unwrap().to_rgb8();
+    assert_eq!(image.dimensions(), (8, 6));
+    // Next to the centre the eye sees the red sphere near (0, −1, 0): N = (0, −1, 0), the light
+    // (intensity 1/√1, no ambient) in direction (3, −2, 3)/√22, so red ≈ N·L = 2/√22 = 0.43,
+    // 109 of 255 at the exact front point and a little less half a pixel off it.
+    let centre = image.get_pixel(4, 3);
+    assert!(
+        (95..=109).contains(&centre[0]) && centre[1] == 0 && centre[2] == 0,
+        "{centre:?}"
+    );
+    std::fs::remove_file(&out).unwrap();
+    let bad = dir.path().join("bad.nff");
+    std::fs::write(&bad, "s 0 0 0 1\n  c 0 0 0 1 0 0 1 1\n").unwrap();
+    let (code, err) = run(&bad);
+    assert_eq!(code, Some(1));
+    assert!(
+        err.contains("bad.nff:2:3: cones and cylinders (`c`) are not modelled"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
