@@ -1,45 +1,61 @@
-//! The speed-against-error report (issue 4):
+//! The speed-against-error report:
 //!
 //! `cargo run --release --features report --example speed_vs_error [runs] [width] [height]`
-//! (defaults: 7 timed rounds after one warm-up round, 640×360; at 320×180 a render takes about 15 ms
-//! and the timings were mostly noise on the shared 2-core machine).
+//! (defaults: 7 timed rounds after one warm-up round, 640×360 for the model scenes; the SPD
+//! sphereflake renders at `height × height`, square as the SPD draws it).
 //!
-//! For scenes/model1.scene and scenes/model2.scene (compiled by the real front end, resized to
-//! `width × height`) it renders a reference with the f64 reference renderer at
-//! [`REFERENCE`] (16 samples, cutoff 0, max_depth 10: more samples, no cutoff and twice the
-//! default depth than any fast setting), then a ladder of fast settings with the queue renderer,
-//! one axis at a time around the defaults (samples 1, cutoff 1/255, max_depth 5):
-//! samples 1/4/16, cutoff 0.1/0.01/1/255/0, max_depth 1..8, and the reference's own settings
-//! (the f32 error floor). For each it reports the median render time of `runs` interleaved rounds (film
-//! allocation excluded), Mrays/s (all rays: eye, reflection, refraction, light), RMSE, PSNR and
-//! the maximum channel error against the reference, on values clamped to [0, 1] as an image
-//! shows them. It writes `docs/speed-vs-error.md` (the tables) and
-//! `docs/speed-vs-error-model1.png` / `-model2.png` (RMSE against time, both log scale, the
-//! Pareto front marked, the defaults labelled).
+//! For scenes/model1.scene, scenes/model2.scene and the SPD sphereflake assets/spd/balls4.nff
+//! (read by the real front ends) it renders a converged reference, [`REFERENCE`]: uniform
+//! sampling at 256 samples, cutoff 0, max_depth 10, with the queue renderer, cached under
+//! `target/speed-vs-error/` by the scene's fingerprint. Then a ladder of settings: one axis at a
+//! time around the defaults (samples 1/4/16/64, cutoff 0.1/0.01/1/255/0, max_depth 1..8) and
+//! adaptive sampling at several thresholds and maximum counts. For each it reports the median
+//! render time of `runs` interleaved rounds (film allocation excluded), rays and Mrays/s (all
+//! rays: eye, reflection, refraction, light), samples per pixel, RMSE, PSNR and the largest
+//! channel error against the reference, on values clamped to [0, 1] as an image shows them. It
+//! writes `docs/speed-vs-error.md` and one plot per scene, `docs/speed-vs-error-NAME.png` (RMSE
+//! against time, both log scale, the Pareto front drawn and labelled).
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use plotters::prelude::*;
 use plotters::style::FontStyle;
-use rayq::render::{Film, RenderOptions, reference, render};
+use rayq::render::{Film, RayStats, RenderOptions, render};
 use rayq::scene::{RenderSettings, Scene};
 
 /// DejaVu Sans (Bitstream Vera licence, assets/DejaVuSans-LICENSE.txt): plotters' ab_glyph
 /// backend draws text only with fonts registered from bytes.
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
-/// The reference's settings: (samples, cutoff, max_depth).
-const REFERENCE: (u32, f64, u32) = (16, 0.0, 10);
+/// The reference: uniform sampling at 256 samples, no cutoff, twice the default depth.
+const REFERENCE: Setting = Setting {
+    samples: 256,
+    adaptive: 0.0,
+    cutoff: 0.0,
+    max_depth: 10,
+};
 
 /// One rung of the ladder.
 #[derive(Clone, Copy, PartialEq)]
 struct Setting {
     samples: u32,
+    adaptive: f64,
     cutoff: f64,
     max_depth: u32,
+}
+
+/// Which axis a setting varies, for the plot's colours.
+#[derive(Clone, Copy, PartialEq)]
+enum Axis {
+    /// Uniform sampling, samples varied (the defaults are its first point).
+    Samples,
+    /// Cutoff or depth varied at one sample.
+    CutoffDepth,
+    /// Adaptive sampling.
+    Adaptive,
 }
 
 impl Setting {
@@ -47,8 +63,20 @@ impl Setting {
         let d = RenderSettings::default();
         Setting {
             samples: d.samples,
+            adaptive: d.adaptive,
             cutoff: d.cutoff,
             max_depth: d.max_depth,
+        }
+    }
+
+    fn axis(&self) -> Axis {
+        let d = Setting::default_settings();
+        if self.adaptive > 0.0 {
+            Axis::Adaptive
+        } else if self.cutoff == d.cutoff && self.max_depth == d.max_depth {
+            Axis::Samples
+        } else {
+            Axis::CutoffDepth
         }
     }
 
@@ -60,11 +88,14 @@ impl Setting {
         }
     }
 
-    /// A short label: what differs from the defaults.
+    /// A short label: what differs from the defaults (`a16 t0.05`: adaptive, at most 16
+    /// samples, threshold 0.05).
     fn label(&self) -> String {
         let d = Setting::default_settings();
         let mut parts = Vec::new();
-        if self.samples != d.samples {
+        if self.adaptive > 0.0 {
+            parts.push(format!("a{} t{}", self.samples, self.adaptive));
+        } else if self.samples != d.samples {
             parts.push(format!("s{}", self.samples));
         }
         if self.cutoff != d.cutoff {
@@ -81,7 +112,7 @@ impl Setting {
     }
 }
 
-/// The ladder: one axis at a time around the defaults, then the reference's settings.
+/// The ladder: one axis at a time around the defaults, then adaptive sampling.
 fn ladder() -> Vec<Setting> {
     let d = Setting::default_settings();
     let mut out = vec![d];
@@ -90,40 +121,48 @@ fn ladder() -> Vec<Setting> {
             out.push(s);
         }
     };
-    for samples in [1, 4, 16] {
+    for samples in [4, 16, 64] {
         push(Setting { samples, ..d });
     }
-    for cutoff in [0.1, 0.01, 1.0 / 255.0, 0.0] {
+    for cutoff in [0.1, 0.01, 0.0] {
         push(Setting { cutoff, ..d });
     }
     for max_depth in 1..=8 {
         push(Setting { max_depth, ..d });
     }
-    let (samples, cutoff, max_depth) = REFERENCE;
-    push(Setting {
-        samples,
-        cutoff,
-        max_depth,
-    });
+    for (samples, adaptive) in [
+        (4, 0.05),
+        (16, 0.1),
+        (16, 0.05),
+        (16, 0.02),
+        (16, 0.01),
+        (64, 0.05),
+        (64, 0.02),
+        (64, 0.01),
+    ] {
+        push(Setting {
+            samples,
+            adaptive,
+            ..d
+        });
+    }
     out
 }
 
 struct Row {
     setting: Setting,
     ms: f64,
-    rays: u64,
+    stats: RayStats,
     rmse: f64,
     psnr: f64,
     max_err: f64,
-    /// Against the reference at the same sample count (cutoff 0, max_depth 10).
-    rmse_same: f64,
-    max_same: f64,
     pareto: bool,
 }
 
 fn with_setting(scene: &Scene, s: Setting) -> Scene {
     let mut scene = scene.clone();
     scene.settings.samples = s.samples;
+    scene.settings.adaptive = s.adaptive;
     scene.settings.cutoff = s.cutoff;
     scene.settings.max_depth = s.max_depth;
     scene
@@ -140,11 +179,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// RMSE, PSNR (peak 1) and the largest channel error, on values clamped to [0, 1].
-fn errors(got: &[f32], want: &[f64]) -> (f64, f64, f64) {
+fn errors(got: &[f32], want: &[f32]) -> (f64, f64, f64) {
     let mut sum = 0.0;
     let mut max: f64 = 0.0;
     for (&g, &w) in got.iter().zip(want) {
-        let e = (f64::from(g).clamp(0.0, 1.0) - w.clamp(0.0, 1.0)).abs();
+        let e = (f64::from(g).clamp(0.0, 1.0) - f64::from(w).clamp(0.0, 1.0)).abs();
         sum += e * e;
         max = max.max(e);
     }
@@ -163,34 +202,59 @@ fn mark_pareto(rows: &mut [Row]) {
     }
 }
 
-fn measure(name: &str, scene: &Scene, runs: usize, md: &mut String) -> Vec<Row> {
-    let (samples, cutoff, max_depth) = REFERENCE;
-    let ref_scene = with_setting(
+fn render_once(scene: &Scene) -> (Vec<f32>, RayStats) {
+    let film = Film::for_scene(scene);
+    let stats = render(
         scene,
-        Setting {
-            samples,
-            cutoff,
-            max_depth,
-        },
-    );
+        &RenderOptions::default(),
+        &film,
+        &AtomicBool::new(false),
+        &|_| {},
+    )
+    .expect("render");
+    (film.to_rgb_f32(), stats)
+}
+
+/// The converged reference, from the cache under `target/` when it holds this exact scene.
+fn reference(name: &str, scene: &Scene, cache: &Path) -> (Vec<f32>, String) {
+    let r = with_setting(scene, REFERENCE);
+    let path = cache.join(format!("{name}-{:032x}.f32", r.fingerprint()));
+    if let Ok(bytes) = std::fs::read(&path) {
+        let rgb: Vec<f32> = bytes
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect();
+        if rgb.len() == 3 * (r.settings.width * r.settings.height) as usize {
+            eprintln!("{name}: reference from {}", path.display());
+            return (rgb, format!("cached in `{}`", relative(&path)));
+        }
+    }
     let start = Instant::now();
-    let oracle: Vec<f64> = reference::render(&ref_scene)
-        .rgb
-        .iter()
-        .flat_map(|p| p.to_array())
-        .collect();
-    let ref_s = start.elapsed().as_secs_f64();
-    eprintln!("{name}: reference in {ref_s:.1} s");
-    // The same reference at each ladder's sample count: the error of cutoff and depth alone,
-    // without the anti-aliasing difference that dominates 1-sample renders against 16 samples.
-    let mut same_samples: Vec<(u32, Vec<f64>)> = Vec::new();
-    let options = RenderOptions::default();
-    let cancel = AtomicBool::new(false);
-    let mut rows = Vec::new();
+    let (rgb, _) = render_once(&r);
+    let secs = start.elapsed().as_secs_f64();
+    eprintln!("{name}: reference in {secs:.1} s");
+    let bytes: Vec<u8> = rgb.iter().flat_map(|v| v.to_le_bytes()).collect();
+    std::fs::create_dir_all(cache).unwrap();
+    std::fs::write(&path, bytes).unwrap();
+    (rgb, format!("rendered in {secs:.1} s"))
+}
+
+fn relative(path: &Path) -> String {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    path.strip_prefix(root)
+        .unwrap_or(path)
+        .display()
+        .to_string()
+}
+
+fn measure(name: &str, scene: &Scene, runs: usize, cache: &Path, md: &mut String) -> Vec<Row> {
+    let (oracle, how) = reference(name, scene, cache);
     let settings = ladder();
     // Timing rounds, interleaved: each round renders every setting once, so that the load of
     // the shared machine, which drifts over seconds, falls on all settings alike rather than on
-    // whichever ran during a busy spell. The untimed first pass below doubles as the warm-up.
+    // whichever ran during a busy spell. The untimed first round doubles as the warm-up.
+    let options = RenderOptions::default();
+    let cancel = AtomicBool::new(false);
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); settings.len()];
     for round in 0..=runs.max(1) {
         for (i, &setting) in settings.iter().enumerate() {
@@ -203,48 +267,22 @@ fn measure(name: &str, scene: &Scene, runs: usize, md: &mut String) -> Vec<Row> 
             }
         }
     }
+    let mut rows = Vec::new();
     for (setting, times) in settings.into_iter().zip(times) {
-        let s = with_setting(scene, setting);
-        let film = Film::for_scene(&s);
-        let stats = render(&s, &options, &film, &cancel, &|_| {}).expect("render");
-        let rgb = film.to_rgb_f32();
+        let (rgb, stats) = render_once(&with_setting(scene, setting));
         let (rmse, psnr, max_err) = errors(&rgb, &oracle);
-        if !same_samples.iter().any(|(n, _)| *n == setting.samples) {
-            let r = with_setting(
-                scene,
-                Setting {
-                    samples: setting.samples,
-                    cutoff,
-                    max_depth,
-                },
-            );
-            let img = reference::render(&r)
-                .rgb
-                .iter()
-                .flat_map(|p| p.to_array())
-                .collect();
-            same_samples.push((setting.samples, img));
-        }
-        let same = &same_samples
-            .iter()
-            .find(|(n, _)| *n == setting.samples)
-            .unwrap()
-            .1;
-        let (rmse_same, _, max_same) = errors(&rgb, same);
         let ms = median(times);
         eprintln!(
-            "{name}: {:<10} {ms:8.1} ms  RMSE {rmse:.2e}",
+            "{name}: {:<12} {ms:8.1} ms  RMSE {rmse:.2e}",
             setting.label()
         );
         rows.push(Row {
             setting,
             ms,
-            rays: stats.total(),
+            stats,
             rmse,
             psnr,
             max_err,
-            rmse_same,
-            max_same,
             pareto: false,
         });
     }
@@ -255,32 +293,46 @@ fn measure(name: &str, scene: &Scene, runs: usize, md: &mut String) -> Vec<Row> 
     let _ = writeln!(md, "## {name} ({w}×{h})\n");
     let _ = writeln!(
         md,
-        "Reference: the f64 reference renderer (one thread) at samples {samples}, cutoff \
-         {cutoff}, max_depth {max_depth}, in {ref_s:.1} s.\n\n![{name}: RMSE against time]\
-         (speed-vs-error-{name}.png)\n"
+        "Reference: uniform sampling at {} samples, cutoff 0, max_depth {} ({how}).\n\n\
+         ![{name}: RMSE against time](speed-vs-error-{name}.png)\n",
+        REFERENCE.samples, REFERENCE.max_depth
     );
     let _ = writeln!(
         md,
-        "| setting | samples | cutoff | max_depth | time (ms) | rays | Mrays/s | RMSE | PSNR (dB) \
-         | max error | RMSE, same samples | max error, same samples | Pareto |"
+        "| setting | samples | adaptive | cutoff | max_depth | time (ms) | rays | Mrays/s \
+         | samples/pixel | refined | RMSE | PSNR (dB) | max error | Pareto |"
     );
-    let _ = writeln!(md, "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|:-:|");
+    let _ = writeln!(
+        md,
+        "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|:-:|"
+    );
     for r in &rows {
+        let s = &r.stats;
+        let spp = s.samples as f64 / s.pixels.max(1) as f64;
+        let refined = if r.setting.adaptive > 0.0 {
+            format!("{:.1}%", 100.0 * s.refined as f64 / s.pixels.max(1) as f64)
+        } else {
+            "–".into()
+        };
+        let adaptive = if r.setting.adaptive > 0.0 {
+            format!("{}", r.setting.adaptive)
+        } else {
+            "off".into()
+        };
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {:.1} | {} | {:.1} | {:.2e} | {:.1} | {:.4} | {:.2e} | {:.4} | {} |",
+            "| {} | {} | {adaptive} | {} | {} | {:.1} | {} | {:.1} | {spp:.2} | {refined} | {:.2e} \
+             | {:.1} | {:.4} | {} |",
             r.setting.label(),
             r.setting.samples,
             r.setting.cutoff_text(),
             r.setting.max_depth,
             r.ms,
-            r.rays,
-            r.rays as f64 / r.ms / 1e3,
+            s.total(),
+            s.total() as f64 / r.ms / 1e3,
             r.rmse,
             r.psnr,
             r.max_err,
-            r.rmse_same,
-            r.max_same,
             if r.pareto { "●" } else { "" }
         );
     }
@@ -288,77 +340,79 @@ fn measure(name: &str, scene: &Scene, runs: usize, md: &mut String) -> Vec<Row> 
     rows
 }
 
-/// Where the defaults sit: on the front or not, and their neighbours on it.
+/// The front, and what adaptive sampling buys against uniform sampling at equal error.
 fn summary(rows: &[Row]) -> String {
-    let d = rows
-        .iter()
-        .find(|r| r.setting == Setting::default_settings())
-        .expect("the defaults are in the ladder");
     let mut front: Vec<&Row> = rows.iter().filter(|r| r.pareto).collect();
     front.sort_by(|a, b| a.ms.total_cmp(&b.ms));
     let names: Vec<String> = front.iter().map(|r| r.setting.label()).collect();
+    let adaptive_on_front = front
+        .iter()
+        .filter(|r| r.setting.axis() == Axis::Adaptive)
+        .count();
     let mut s = format!(
-        "Pareto front, fastest first: {}. The defaults (samples 1, cutoff 1/255, max_depth 5) ",
-        names.join(", ")
+        "Pareto front, fastest first: {}. Adaptive settings on it: {adaptive_on_front} of {}.\n\n",
+        names.join(", "),
+        front.len()
     );
-    if d.pareto {
-        let i = front
+    let _ = writeln!(
+        s,
+        "| uniform | time (ms) | RMSE | fastest adaptive within 1.25× its RMSE | time (ms) | RMSE \
+         | time ratio |\n|---|--:|--:|---|--:|--:|--:|"
+    );
+    for samples in [4, 16, 64] {
+        let Some(u) = rows
             .iter()
-            .position(|r| r.setting == d.setting)
-            .expect("on the front");
-        let _ = write!(s, "are on the front, point {} of {}", i + 1, front.len());
-        if let Some(next) = front.get(i + 1) {
-            let _ = write!(
-                s,
-                "; the next point, {}, costs {:.1}× the time for {:.2}× less RMSE",
-                next.setting.label(),
-                next.ms / d.ms,
-                d.rmse / next.rmse
-            );
+            .find(|r| r.setting.axis() == Axis::Samples && r.setting.samples == samples)
+        else {
+            continue;
+        };
+        let best = rows
+            .iter()
+            .filter(|r| r.setting.axis() == Axis::Adaptive && r.rmse <= 1.25 * u.rmse)
+            .min_by(|a, b| a.ms.total_cmp(&b.ms));
+        match best {
+            Some(a) => {
+                let _ = writeln!(
+                    s,
+                    "| s{samples} | {:.1} | {:.2e} | {} | {:.1} | {:.2e} | {:.2}× |",
+                    u.ms,
+                    u.rmse,
+                    a.setting.label(),
+                    a.ms,
+                    a.rmse,
+                    a.ms / u.ms
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    s,
+                    "| s{samples} | {:.1} | {:.2e} | none | | | |",
+                    u.ms, u.rmse
+                );
+            }
         }
-        s.push('.');
-    } else {
-        let better: Vec<String> = rows
-            .iter()
-            .filter(|r| r.ms <= d.ms && r.rmse <= d.rmse && r.setting != d.setting)
-            .map(|r| {
-                format!(
-                    "{} ({:.1} ms, RMSE {:.2e})",
-                    r.setting.label(),
-                    r.ms,
-                    r.rmse
-                )
-            })
-            .collect();
-        let _ = write!(
-            s,
-            "are not on the front ({:.1} ms, RMSE {:.2e}): dominated by {}.",
-            d.ms,
-            d.rmse,
-            better.join(", ")
-        );
     }
     s
 }
 
 fn plot(name: &str, rows: &[Row], path: &Path) {
-    const W: u32 = 900;
-    const H: u32 = 600;
+    const W: u32 = 960;
+    const H: u32 = 640;
     let mut buf = vec![0u8; (W * H * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (W, H)).into_drawing_area();
         root.fill(&WHITE).unwrap();
-        let tmin = rows.iter().map(|r| r.ms).fold(f64::INFINITY, f64::min) / 1.5;
-        let tmax = rows.iter().map(|r| r.ms).fold(0.0, f64::max) * 1.5;
+        let tmin = rows.iter().map(|r| r.ms).fold(f64::INFINITY, f64::min) / 1.3;
+        let tmax = rows.iter().map(|r| r.ms).fold(0.0, f64::max) * 1.8;
         let emin = rows
             .iter()
             .map(|r| r.rmse.max(1e-9))
             .fold(f64::INFINITY, f64::min)
-            / 2.0;
-        let emax = rows.iter().map(|r| r.rmse).fold(0.0, f64::max) * 2.0;
+            / 1.6;
+        let emax = rows.iter().map(|r| r.rmse).fold(0.0, f64::max) * 1.6;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!("{name}: RMSE against render time (queue renderer)"),
+                format!("{name}: RMSE against render time"),
                 ("sans-serif", 22),
             )
             .margin(15)
@@ -369,49 +423,57 @@ fn plot(name: &str, rows: &[Row], path: &Path) {
         chart
             .configure_mesh()
             .x_desc("median render time (ms, log scale)")
-            .y_desc("RMSE against the reference (log scale)")
+            .y_desc("RMSE against uniform 256 samples (log scale)")
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .x_label_formatter(&|v| format!("{v:.0}"))
             .label_style(("sans-serif", 14))
             .draw()
             .unwrap();
-        let mut front: Vec<(f64, f64)> = rows
-            .iter()
-            .filter(|r| r.pareto)
-            .map(|r| (r.ms, r.rmse.max(1e-9)))
-            .collect();
-        front.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let point = |r: &Row| (r.ms, r.rmse.max(1e-9));
+        let mut front: Vec<&Row> = rows.iter().filter(|r| r.pareto).collect();
+        front.sort_by(|a, b| a.ms.total_cmp(&b.ms));
         chart
-            .draw_series(LineSeries::new(front.clone(), RED.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                front.iter().map(|r| point(r)),
+                RED.stroke_width(2),
+            ))
             .unwrap()
             .label("Pareto front")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+        let green = RGBColor(0, 140, 60);
+        let grey = RGBColor(140, 140, 140);
+        for (axis, color, what) in [
+            (Axis::CutoffDepth, grey, "1 sample, cutoff or depth varied"),
+            (Axis::Samples, BLUE, "uniform samples 1, 4, 16, 64"),
+            (Axis::Adaptive, green, "adaptive (max samples, threshold)"),
+        ] {
+            let mut pts: Vec<&Row> = rows.iter().filter(|r| r.setting.axis() == axis).collect();
+            pts.sort_by(|a, b| a.ms.total_cmp(&b.ms));
+            if axis == Axis::Samples {
+                chart
+                    .draw_series(LineSeries::new(
+                        pts.iter().map(|r| point(r)),
+                        color.stroke_width(1),
+                    ))
+                    .unwrap();
+            }
+            chart
+                .draw_series(pts.iter().map(|r| Circle::new(point(r), 5, color.filled())))
+                .unwrap()
+                .label(what)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
+        }
+        // Labels on the front only, alternately above and below the line.
         chart
-            .draw_series(rows.iter().enumerate().map(|(i, r)| {
-                let color = if r.pareto { RED } else { BLUE };
-                let style = if r.pareto {
-                    color.filled()
-                } else {
-                    color.stroke_width(2)
-                };
-                let is_default = r.setting == Setting::default_settings();
-                let font = ("sans-serif", if is_default { 17 } else { 13 }).into_font();
-                let text = if is_default {
-                    "default (s1 c1/255 d5)".to_string()
-                } else {
-                    r.setting.label()
-                };
-                EmptyElement::at((r.ms, r.rmse.max(1e-9)))
-                    + Circle::new((0, 0), if is_default { 7 } else { 5 }, style)
-                    // Staggered so that settings with nearly equal points stay legible.
-                    + Text::new(text, (8, [-16, -4, 8][i % 3]), font)
+            .draw_series(front.iter().enumerate().map(|(i, r)| {
+                let dy = if i % 2 == 0 { -20 } else { 8 };
+                EmptyElement::at(point(r))
+                    + Text::new(r.setting.label(), (8, dy), ("sans-serif", 13).into_font())
             }))
-            .unwrap()
-            .label("a setting (red: on the front)")
-            .legend(|(x, y)| Circle::new((x + 10, y), 5, BLUE.stroke_width(2)));
+            .unwrap();
         chart
             .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
+            .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 14))
             .position(SeriesLabelPosition::UpperRight)
@@ -436,6 +498,26 @@ fn machine() -> String {
     format!("{cores} cores ({cpu})")
 }
 
+/// The report's scenes: name, scene at its report size.
+fn scenes(root: &Path, width: u32, height: u32) -> Vec<(&'static str, Scene)> {
+    let mut out = Vec::new();
+    for name in ["model1", "model2"] {
+        let file = format!("{name}.scene");
+        let text = std::fs::read_to_string(root.join("scenes").join(&file)).unwrap();
+        let (_, compiled) = rayq::compile_str(&file, &text);
+        let mut scene = compiled.scene.expect("the bundled scene compiles");
+        scene.settings.width = width;
+        scene.settings.height = height;
+        out.push((name, scene));
+    }
+    let text = std::fs::read_to_string(root.join("assets/spd/balls4.nff")).unwrap();
+    let mut balls = rayq::nff::read(&text).expect("balls4 reads").scene;
+    balls.settings.width = height;
+    balls.settings.height = height;
+    out.push(("balls4", balls));
+    out
+}
+
 fn main() {
     let mut args = std::env::args().skip(1);
     let runs: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(7);
@@ -445,48 +527,40 @@ fn main() {
         .unwrap_or_else(|_| panic!("assets/DejaVuSans.ttf is not a font"));
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let docs = root.join("docs");
+    let cache: PathBuf = root.join("target/speed-vs-error");
     std::fs::create_dir_all(&docs).unwrap();
 
     let mut md = String::new();
     let _ = writeln!(
         md,
         "# Speed against error\n\n\
-         Generated by `cargo run --release --features report --example speed_vs_error {runs} {width} {height}` \
-         (examples/speed_vs_error.rs; do not edit by hand). Machine: {}, shared with other \
-         engineers' builds, so times are noisy: each is the median of {runs} runs of the queue \
-         renderer on all cores (film allocation excluded), the settings interleaved round by \
-         round after a warm-up round; the rays column is the noise-free measure of work.\n\n\
-         Each scene file is rendered at {width}×{height}. The error is measured against the f64 \
-         reference renderer at samples {}, cutoff {}, max_depth {}, on values clamped to [0, 1] \
-         as an image shows them: RMSE, PSNR = −20·log10(RMSE), and the largest channel error \
-         (1/255 = 0.0039). The ladder varies one axis at a time around the defaults (samples 1, \
-         cutoff 1/255, max_depth 5); labels name what differs (`s4` = 4 samples, `c0.1` = \
-         cutoff 0.1, `d3` = max_depth 3). A setting is on the Pareto front (●) when no other \
-         is both at least as fast and at least as accurate. Rays counts every ray traced: eye, \
-         reflection, refraction and light rays. The last two error columns compare against \
-         the reference at the setting's own sample count (still cutoff {}, max_depth {}): the \
-         error of cutoff and depth alone, without the anti-aliasing difference that dominates \
-         every 1-sample render against a 16-sample reference.\n\n\
-         Reading the results: against the 16-sample reference, all 1-sample settings from \
-         max_depth 3 up have nearly the same RMSE (aliasing), so their order along the front is \
-         decided by times that differ by less than the machine's noise; the rays column and the \
-         same-samples columns show what cutoff and depth really change. Only more samples move \
-         the error by orders of magnitude, at a cost proportional to the samples.\n",
+         Generated by `cargo run --release --features report --example speed_vs_error {runs} \
+         {width} {height}` (examples/speed_vs_error.rs; do not edit by hand). Machine: {}, \
+         shared with other engineers' builds, so times are noisy: each is the median of {runs} \
+         runs of the queue renderer on all cores (film allocation excluded), the settings \
+         interleaved round by round after a warm-up round; the rays column is the noise-free \
+         measure of work.\n\n\
+         The model scenes render at {width}×{height}, the SPD sphereflake (balls, size 4: \
+         7,381 spheres, read from assets/spd/balls4.nff) at {height}×{height}. The error is \
+         measured against a converged reference: uniform sampling at {} samples, cutoff 0, \
+         max_depth {}, rendered once and cached under `target/speed-vs-error/`; on values \
+         clamped to [0, 1] as an image shows them: RMSE, PSNR = −20·log10(RMSE), and the \
+         largest channel error (1/255 = 0.0039). The ladder varies one axis at a time around \
+         the defaults (samples 1, cutoff 1/255, max_depth 5; labels name what differs: `s4` = 4 \
+         samples, `c0.1` = cutoff 0.1, `d3` = max_depth 3), then samples adaptively: `a16 \
+         t0.05` refines up to 16 samples where colours differ by more than 0.05 \
+         (docs/language.md, \"Adaptive supersampling\"). Samples/pixel is the mean the film got; \
+         refined is the share of pixels given more than one. A setting is on the Pareto front \
+         (●) when no other is both at least as fast and at least as accurate. Rays counts \
+         every ray traced: eye (for adaptive sampling including the centres traced just \
+         outside each tile), reflection, refraction and light rays. Under each table, the \
+         fastest adaptive setting whose RMSE is within 1.25× that of each uniform setting.\n",
         machine(),
-        REFERENCE.0,
-        REFERENCE.1,
-        REFERENCE.2,
-        REFERENCE.1,
-        REFERENCE.2
+        REFERENCE.samples,
+        REFERENCE.max_depth,
     );
-    for name in ["model1", "model2"] {
-        let file = format!("{name}.scene");
-        let text = std::fs::read_to_string(root.join("scenes").join(&file)).unwrap();
-        let (_, compiled) = rayq::compile_str(&file, &text);
-        let mut scene = compiled.scene.expect("the bundled scene compiles");
-        scene.settings.width = width;
-        scene.settings.height = height;
-        let rows = measure(name, &scene, runs, &mut md);
+    for (name, scene) in scenes(root, width, height) {
+        let rows = measure(name, &scene, runs, &cache, &mut md);
         plot(
             name,
             &rows,
@@ -494,5 +568,5 @@ fn main() {
         );
     }
     std::fs::write(docs.join("speed-vs-error.md"), md).unwrap();
-    eprintln!("wrote docs/speed-vs-error.md and docs/speed-vs-error-model{{1,2}}.png");
+    eprintln!("wrote docs/speed-vs-error.md and docs/speed-vs-error-{{model1,model2,balls4}}.png");
 }

@@ -92,15 +92,15 @@ fn refined_pixels_are_the_uniform_ones_and_only_where_the_centres_differ() {
 
 /// A flat red sphere on black, lighting off: every sample is exactly the sphere's colour or
 /// the background, decided here by intersecting the camera's sample rays with the sphere in
-/// f64. The expected sample count of each pixel follows the documented ladder 1 → 4 → 16:
-/// 4 where a neighbour's centre differs, 16 where those 4 samples disagree too.
+/// f64. The expected sample count of each pixel follows the documented ladder 1 → 16 → 64:
+/// 16 where a neighbour's centre differs, 64 where those 16 samples disagree too.
 #[test]
 fn deeper_refinement_follows_the_pixels_own_samples() {
     let (w, h) = (40u32, 30u32);
     let mut scene = empty(w, h);
     scene.settings.lighting = false;
     scene.settings.max_depth = 0;
-    scene.settings.samples = 16;
+    scene.settings.samples = 64;
     scene.settings.adaptive = 0.1;
     scene.camera = Camera {
         eye: DVec3::new(0.0, 0.0, -6.0),
@@ -142,10 +142,10 @@ fn deeper_refinement_follows_the_pixels_own_samples() {
             }
             let count = if !neighbour_differs {
                 1
-            } else if (0..4).all(|s| hits(x, y, s) == centre) {
-                4
-            } else {
+            } else if (0..16).all(|s| hits(x, y, s) == centre) {
                 16
+            } else {
+                64
             };
             counts.push(count);
         }
@@ -163,12 +163,9 @@ fn deeper_refinement_follows_the_pixels_own_samples() {
             );
         }
     }
-    let sixteen = counts.iter().filter(|&&n| n == 16).count();
-    assert!(
-        sixteen > 20,
-        "the silhouette has pixels of 16 samples: {sixteen}"
-    );
-    assert!(counts.contains(&4), "and pixels where 4 agree");
+    let most = counts.iter().filter(|&&n| n == 64).count();
+    assert!(most > 20, "the silhouette has pixels of 64 samples: {most}");
+    assert!(counts.contains(&16), "and pixels where 16 agree");
     assert_eq!(
         stats.samples,
         counts.iter().map(|&n| u64::from(n)).sum::<u64>()
@@ -177,7 +174,7 @@ fn deeper_refinement_follows_the_pixels_own_samples() {
         stats.refined,
         counts.iter().filter(|&&n| n > 1).count() as u64
     );
-    assert_eq!(stats.max_samples, 16);
+    assert_eq!(stats.max_samples, 64);
 }
 
 #[test]

@@ -4,9 +4,9 @@
 //! options") with R2 samples in place of POV-Ray's sub-pixel grid:
 //! 1. every pixel traces sample 0, its centre;
 //! 2. a pixel whose centre differs from any of its 8 neighbours' centres by more than the
-//!    threshold is refined to 4 samples (samples 0–3 of the R2 sequence, `camera.rs`);
+//!    threshold is refined to [`FIRST`] samples (samples 0–15 of the R2 sequence, `camera.rs`);
 //! 3. a refined pixel whose samples so far differ among themselves by more than the threshold
-//!    goes on to 4× as many, and so on, up to `samples`.
+//!    goes on to [`GROWTH`]× as many, and so on; every count is cut to `samples`.
 //!
 //! The difference of two colours is the largest channel difference of the colours clamped to
 //! [0, 1], as an 8-bit image shows them: `max_c |clamp(a_c) − clamp(b_c)|`.
@@ -27,12 +27,24 @@ use super::film::sample_value;
 /// near 400 KB at 4096 samples as at 16.
 pub const PASS_SLOTS: usize = 8192;
 
-/// How many times the samples grow from one refinement to the next.
+/// Samples of a pixel's first refinement. Fewer decide too early: where an edge cuts a
+/// fifth off a pixel, 4 samples all miss it 41% of the time (0.8^4), agree, and stop; on
+/// model1 those pixels carried most of the error of a 1 → 4 → 16 ladder. 16 R2 samples leave
+/// no gap of that size.
+pub const FIRST: u32 = 16;
+
+/// How many times the samples grow in each later refinement.
 pub const GROWTH: u32 = 4;
 
-/// The sample count after `have` samples: [`GROWTH`] times as many, at most `samples`.
+/// The sample count after `have` samples: [`FIRST`] after the centre, then [`GROWTH`] times
+/// as many, at most `samples`.
 pub fn next_count(have: u32, samples: u32) -> u32 {
-    have.saturating_mul(GROWTH).min(samples)
+    let next = if have <= 1 {
+        FIRST
+    } else {
+        have.saturating_mul(GROWTH)
+    };
+    next.min(samples)
 }
 
 /// The difference of two colours as the threshold reads it: the largest channel difference of
@@ -209,7 +221,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn counts_grow_fourfold_up_to_samples() {
+    fn counts_go_to_sixteen_then_grow_fourfold_up_to_samples() {
         let ladder = |samples| {
             let mut v = vec![1];
             while *v.last().unwrap() < samples {
@@ -217,9 +229,10 @@ mod tests {
             }
             v
         };
-        assert_eq!(ladder(16), [1, 4, 16]);
+        assert_eq!(ladder(16), [1, 16]);
+        assert_eq!(ladder(4), [1, 4]);
         assert_eq!(ladder(2), [1, 2]);
-        assert_eq!(ladder(100), [1, 4, 16, 64, 100]);
+        assert_eq!(ladder(300), [1, 16, 64, 256, 300]);
         assert_eq!(ladder(1), [1]);
     }
 
