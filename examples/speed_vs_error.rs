@@ -131,6 +131,7 @@ fn ladder() -> Vec<Setting> {
         push(Setting { max_depth, ..d });
     }
     for (samples, adaptive) in [
+        (4, 0.1),
         (4, 0.05),
         (16, 0.1),
         (16, 0.05),
@@ -463,12 +464,25 @@ fn plot(name: &str, rows: &[Row], path: &Path) {
                 .label(what)
                 .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
         }
-        // Labels on the front only, alternately above and below the line.
+        // Labels on the front only, alternately above and below the line, and only where no
+        // label is already near: 1-sample settings often lie within the timing noise of each
+        // other, and the table names them all.
+        let mut labelled: Vec<(f64, f64)> = Vec::new();
+        let near = |a: (f64, f64), b: (f64, f64)| {
+            (a.0 / b.0).log10().abs() < 0.08 && (a.1 / b.1).log10().abs() < 0.08
+        };
+        let mut labels = Vec::new();
+        for r in &front {
+            let p = point(r);
+            if labelled.iter().all(|&q| !near(p, q)) {
+                labelled.push(p);
+                labels.push((p, r.setting.label()));
+            }
+        }
         chart
-            .draw_series(front.iter().enumerate().map(|(i, r)| {
+            .draw_series(labels.into_iter().enumerate().map(|(i, (p, text))| {
                 let dy = if i % 2 == 0 { -20 } else { 8 };
-                EmptyElement::at(point(r))
-                    + Text::new(r.setting.label(), (8, dy), ("sans-serif", 13).into_font())
+                EmptyElement::at(p) + Text::new(text, (8, dy), ("sans-serif", 13).into_font())
             }))
             .unwrap();
         chart

@@ -82,3 +82,89 @@ fn render_reads_nff_by_its_extension_and_says_where_it_is_wrong() {
     );
     assert!(!out.exists());
 }
+
+/// `rayq import` writes a scene file in the canonical layout that is the same scene: the same
+/// fingerprint (every number to the bit) and the same pixels as rendering the NFF file.
+#[test]
+fn import_writes_a_scene_file_that_renders_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene_file = dir.path().join("balls4.scene");
+    let out = Command::new(env!("CARGO_BIN_EXE_rayq"))
+        .args([
+            "import",
+            "assets/spd/balls4.nff",
+            "-o",
+            scene_file.to_str().unwrap(),
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("balls4.nff:13: the polygon of 4 vertices"),
+        "{err}"
+    );
+    let text = std::fs::read_to_string(&scene_file).unwrap();
+    assert!(text.starts_with("// Imported by `rayq import` from assets/spd/balls4.nff"));
+    assert_eq!(rayq::fmt::format(&text).unwrap(), text, "canonical layout");
+    let (_, compiled) = rayq::compile_str("balls4.scene", &text);
+    let codes: Vec<_> = compiled.diagnostics.iter().map(|d| d.code).collect();
+    assert!(codes.is_empty(), "{codes:?}");
+    let mut imported = compiled.scene.unwrap();
+    let mut direct = rayq::nff::read(BALLS4).unwrap().scene;
+    assert_eq!(imported.fingerprint(), direct.fingerprint());
+    for s in [&mut imported, &mut direct] {
+        s.settings.width = 64;
+        s.settings.height = 64;
+    }
+    let options = rayq::render::RenderOptions::default();
+    let a = rayq::render::render_image(&imported, &options).unwrap();
+    let b = rayq::render::render_image(&direct, &options).unwrap();
+    assert!(
+        a.rgb
+            .iter()
+            .zip(&b.rgb)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    );
+    // A bad file writes nothing.
+    let bad = dir.path().join("bad.nff");
+    std::fs::write(&bad, "pp 3\n").unwrap();
+    let target = dir.path().join("bad.scene");
+    let out = Command::new(env!("CARGO_BIN_EXE_rayq"))
+        .args([
+            "import",
+            bad.to_str().unwrap(),
+            "-o",
+            target.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!target.exists());
+}
+
+#[path = "../benches/common/mod.rs"]
+mod common;
+
+/// The benchmarks' sphereflake generator writes the SPD's own file: the same header, and the
+/// same spheres in the same order to the 6 digits the SPD prints.
+#[test]
+fn the_generated_sphereflake_is_the_spds() {
+    let generated = common::sphereflake_nff(4);
+    let head = |t: &str| t.split("\ns ").next().unwrap().to_owned();
+    assert_eq!(head(&generated), head(BALLS4));
+    let ours = rayq::nff::read(&generated).unwrap().scene.spheres;
+    let spd = rayq::nff::read(BALLS4).unwrap().scene.spheres;
+    assert_eq!(ours.len(), spd.len());
+    for (i, (a, b)) in ours.iter().zip(&spd).enumerate() {
+        let close = (a.center - b.center).abs().max_element() <= 2e-6
+            && (a.radius - b.radius).abs() <= 2e-6 * b.radius;
+        assert!(close, "sphere {i}: {a:?} against the SPD's {b:?}");
+    }
+    assert_eq!(common::g6(1.110_223e-16), "1.11022e-16");
+    assert_eq!(common::g6(-12.0), "-12");
+    assert_eq!(common::g6(0.006_172_839_5), "0.00617284");
+    assert_eq!(common::g6(100_000.0), "100000");
+    assert_eq!(common::g6(1_234_567.0), "1.23457e+06");
+}

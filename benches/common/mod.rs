@@ -2,6 +2,7 @@
 
 /// A scene of `n` spheres with 8 materials and 3 lights, about 91 bytes per sphere (9.1 MB for
 /// 100,000), the same for every call (a fixed xorshift sequence, no entropy).
+#[allow(dead_code)]
 pub fn sphere_field(n: usize) -> String {
     field(n, false)
 }
@@ -73,3 +74,211 @@ fn field(n: usize, pov: bool) -> String {
     }
     out
 }
+
+/// The SPD sphereflake ("balls", Haines' Standard Procedural Databases) of size `size`: its
+/// spheres in the order the SPD's `balls` program writes them, centre and radius. A sphere of
+/// radius r has 9 children of radius r/3 touching it, turned so that the set's axis is the
+/// direction from the parent; `1 + 9 + … + 9^size` spheres.
+#[allow(dead_code)]
+pub fn sphereflake(size: u32) -> Vec<([f64; 3], f64)> {
+    // The 9 directions of a set: three around (1, 1, 2)/√6, turned by 120° twice about z (the
+    // SPD's `create_objset`).
+    let d = std::f64::consts::FRAC_1_SQRT_2;
+    let tilt = rotation(normalize([1.0, -1.0, 0.0]), (2.0 / 6f64.sqrt()).asin());
+    let trio = [[d, d, 0.0], [d, 0.0, -d], [0.0, d, -d]].map(|v| apply(&tilt, v));
+    let mut set = Vec::new();
+    for k in 0..3 {
+        let turn = rotation(
+            [0.0, 0.0, 1.0],
+            f64::from(k) * 2.0 * std::f64::consts::PI / 3.0,
+        );
+        set.extend(trio.iter().map(|&v| apply(&turn, v)));
+    }
+    let mut out = Vec::new();
+    flake(&set, [0.0; 3], 0.5, [0.0, 0.0, 1.0], size, &mut out);
+    out
+}
+
+fn flake(
+    set: &[[f64; 3]],
+    c: [f64; 3],
+    r: f64,
+    dir: [f64; 3],
+    depth: u32,
+    out: &mut Vec<([f64; 3], f64)>,
+) {
+    out.push((c, r));
+    if depth == 0 {
+        return;
+    }
+    // The rotation taking z to `dir` about their common perpendicular; along or opposite z (to
+    // rounding: the perpendicular of a direction 1e-17 off z is noise), none or a half turn
+    // about y, which is what the SPD's files hold.
+    let axis = [-dir[1], dir[0], 0.0];
+    let s = (axis[0] * axis[0] + axis[1] * axis[1]).sqrt();
+    let m = if s > 1e-12 {
+        rotation([axis[0] / s, axis[1] / s, 0.0], s.atan2(dir[2]))
+    } else if dir[2] > 0.0 {
+        rotation([0.0, 0.0, 1.0], 0.0)
+    } else {
+        rotation([0.0, 1.0, 0.0], std::f64::consts::PI)
+    };
+    let child = r / 3.0;
+    for &v in set {
+        let d = apply(&m, v);
+        let cc = [0, 1, 2].map(|i| c[i] + d[i] * (r + child));
+        flake(set, cc, child, d, depth - 1, out);
+    }
+}
+
+fn normalize(v: [f64; 3]) -> [f64; 3] {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    v.map(|x| x / l)
+}
+
+/// The rotation by `angle` about the unit `axis` (Rodrigues' formula, as a matrix).
+fn rotation([x, y, z]: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
+    let (s, c) = angle.sin_cos();
+    let t = 1.0 - c;
+    [
+        [t * x * x + c, t * x * y - s * z, t * x * z + s * y],
+        [t * x * y + s * z, t * y * y + c, t * y * z - s * x],
+        [t * x * z - s * y, t * y * z + s * x, t * z * z + c],
+    ]
+}
+
+fn apply(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    m.map(|row| row[0] * v[0] + row[1] * v[1] + row[2] * v[2])
+}
+
+/// A number as C's `printf("%g")` writes it (6 significant digits, trailing zeros dropped),
+/// as the SPD's programs write every number.
+#[allow(dead_code)]
+pub fn g6(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    let e = format!("{x:.5e}");
+    let (mantissa, exp) = e.split_once('e').expect("exponent form");
+    let exp: i32 = exp.parse().expect("an exponent");
+    let trim = |s: String| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    if !(-4..6).contains(&exp) {
+        format!(
+            "{}e{}{:02}",
+            trim(mantissa.to_string()),
+            if exp < 0 { '-' } else { '+' },
+            exp.abs()
+        )
+    } else {
+        trim(format!("{x:.*}", (5 - exp).max(0) as usize))
+    }
+}
+
+/// The SPD sphereflake of `size` in NFF, as the SPD's `balls` program writes it (its view,
+/// lights, floor and surfaces; `assets/spd/balls4.nff` is size 4).
+#[allow(dead_code)]
+pub fn sphereflake_nff(size: u32) -> String {
+    let mut out = String::from(SPD_BALLS_NFF_HEAD);
+    for (c, r) in sphereflake(size) {
+        out.push_str(&format!(
+            "s {} {} {} {}\n",
+            g6(c[0]),
+            g6(c[1]),
+            g6(c[2]),
+            g6(r)
+        ));
+    }
+    out
+}
+
+/// The same scene in POV-Ray 3's language, as the SPD's `balls -r 1` writes it.
+#[allow(dead_code)]
+pub fn sphereflake_pov(size: u32) -> String {
+    let mut out = String::from(SPD_BALLS_POV_HEAD);
+    for (c, r) in sphereflake(size) {
+        out.push_str(&format!(
+            "sphere {{ <{}, {}, {}>, {}  texture {{ txt002 }} }}\n\n",
+            g6(c[0]),
+            g6(c[1]),
+            g6(c[2]),
+            g6(r)
+        ));
+    }
+    out
+}
+
+/// What the SPD's `balls` writes before the spheres, in NFF (public domain).
+const SPD_BALLS_NFF_HEAD: &str = "b 0.078 0.361 0.753\nv\nfrom 2.1 1.3 1.7\nat 0 0 0\nup 0 0 1\nangle 45\nhither 0.01\nresolution 512 512\nl 4 3 2\nl 1 -4 4\nl -3 1 5\nf 1 0.75 0.33 0.8 0 100000 0 1\np 4\n12 12 -0.5\n-12 12 -0.5\n-12 -12 -0.5\n12 -12 -0.5\nf 1 0.9 0.7 0.5 0.5 3.0827 0 1\n";
+
+/// What the SPD's `balls -r 1` writes before the spheres, for POV-Ray 3 (public domain).
+const SPD_BALLS_POV_HEAD: &str = r#"// POV-Ray 3 scene file
+background { color red 0.078 green 0.361 blue 0.753 }
+
+camera {
+    location <2.1, 1.3, 1.7>
+    direction <-0.700389, -0.433574, -0.566982>
+    right     <-0.436046, 0.704383, -0>
+    up        <-0.399372, -0.24723, 0.682401>
+} // camera
+
+light_source {
+    <4, 3, 2> color red 0.57735 green 0.57735 blue 0.57735
+} // light
+
+light_source {
+    <1, -4, 4> color red 0.57735 green 0.57735 blue 0.57735
+} // light
+
+light_source {
+    <-3, 1, 5> color red 0.57735 green 0.57735 blue 0.57735
+} // light
+
+#declare txt001 = texture {
+    pigment {
+        color red 1 green 0.75 blue 0.33
+    } // pigment
+    // normal { bumps, ripples, etc. }
+    finish {
+        ambient 0.2
+        diffuse 0.8
+    } // finish
+} // texture txt001
+
+object {
+    triangle {
+        <12, 12, -0.5>,
+        <-12, -12, -0.5>,
+        <12, -12, -0.5>
+    } // tri
+    texture { txt001 }
+} // object
+
+object {
+    triangle {
+        <12, 12, -0.5>,
+        <-12, 12, -0.5>,
+        <-12, -12, -0.5>
+    } // tri
+    texture { txt001 }
+} // object
+
+#declare txt002 = texture {
+    pigment {
+        color red 1 green 0.9 blue 0.7
+    } // pigment
+    // normal { bumps, ripples, etc. }
+    finish {
+        ambient 0
+        diffuse 0.5
+        phong 0.5  phong_size 3.0827
+        reflection 0.5
+    } // finish
+} // texture txt002
+
+"#;

@@ -3,6 +3,7 @@
 
 mod check;
 mod fmt;
+mod import;
 mod merge;
 mod render;
 #[cfg(feature = "viewer")]
@@ -42,6 +43,8 @@ enum Command {
     Merge(merge::MergeArgs),
     /// Rewrite scene files in the canonical layout, keeping every comment.
     Fmt(FmtArgs),
+    /// Write an NFF file (Haines' Standard Procedural Databases) as a scene file.
+    Import(import::ImportArgs),
     /// Run the language server on standard input and output (for editors).
     Lsp,
     /// Open a window that renders a scene as it changes on disk.
@@ -200,6 +203,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>, io: &mut Io<'_>) -> u8 {
         Command::Check(args) => check::run(&args, io),
         Command::Fmt(args) => fmt::run(&args, io),
         Command::Merge(args) => merge::run(&args, io),
+        Command::Import(args) => import::run(&args, io),
         Command::Lsp => match crate::lsp::run_stdio() {
             Ok(()) => EXIT_OK,
             Err(e) => {
