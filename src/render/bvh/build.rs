@@ -28,29 +28,39 @@ impl Bvh {
     /// with one centroid, so without this ten million copies of one sphere would make one leaf
     /// that every ray tests in full; the earliest copy is kept, so what is drawn is as written
     /// first. Scenes without coinciding centroids pay nothing.
-    /// Every buffer is reserved fallibly: [`OutOfMemory`] rather than an abort.
-    pub fn build_keyed<K: Ord>(boxes: &[Aabb], key: impl Fn(u32) -> K) -> Result<Bvh, OutOfMemory> {
+    /// Every buffer is reserved fallibly: [`OutOfMemory`] rather than an abort. The tree
+    /// depends only on the boxes and keys, never on the threads that build it.
+    pub fn build_keyed<K: Ord>(
+        boxes: &[Aabb],
+        key: impl Fn(u32) -> K + Sync,
+    ) -> Result<Bvh, OutOfMemory> {
         let n = boxes.len();
-        let mut order: Vec<u32> = try_buffer(n, |v| v.extend(0..n as u32))?;
+        let mut order: Vec<u32> = Vec::new();
         let mut nodes = Vec::new();
         let mut copies = 0;
         if !boxes.is_empty() {
-            let centroids: Vec<DVec3> = try_buffer(n, |v| {
-                v.extend(
-                    boxes
-                        .iter()
-                        .map(|b| (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5),
-                )
+            let mut prims: Vec<Prim> = try_buffer(n, |v| {
+                v.extend(boxes.iter().enumerate().map(|(i, &b)| Prim {
+                    bounds: b,
+                    id: i as u32,
+                }))
             })?;
+            let mut scratch: Vec<Prim> = try_buffer(n, |v| v.extend_from_slice(&prims))?;
+            let mut bins: Vec<u8> = try_buffer(n, |v| v.resize(n, 0))?;
             // A binary tree over n leaves has at most 2n − 1 nodes: no push reallocates.
             let mut binary = BinaryTree(try_buffer(2 * n, |_| {})?);
-            let input = Input {
-                boxes,
-                centroids: &centroids,
-                key: &key,
+            let mut work = Work {
+                items: &mut prims,
+                scratch: &mut scratch,
+                bins: &mut bins,
+                offset: 0,
+                depth: 0,
             };
-            binary.build_node(&input, &mut order, 0, 0, &mut copies)?;
-            order = binary.align_leaves(&order)?;
+            copies = binary.build_node(&key, &mut work)?;
+            drop(scratch);
+            let ids: Vec<u32> = try_buffer(n, |v| v.extend(prims.iter().map(|p| p.id)))?;
+            drop(prims);
+            order = binary.align_leaves(&ids)?;
             // No more wide nodes than binary ones.
             nodes = try_buffer(binary.0.len(), |_| {})?;
             binary.collapse(0, &mut nodes);
@@ -69,37 +79,101 @@ impl Bvh {
     }
 }
 
+/// A primitive as the builder moves it: its box and its index, together, so that every pass
+/// over a node's primitives reads memory in order rather than gathering by index.
+#[derive(Clone, Copy, Debug)]
+struct Prim {
+    bounds: Aabb,
+    id: u32,
+}
+
+impl Prim {
+    /// The box's centre in f64 (exact: the sum of two f32 values halved).
+    #[inline]
+    fn centroid(&self) -> DVec3 {
+        (self.bounds.min.as_dvec3() + self.bounds.max.as_dvec3()) * 0.5
+    }
+}
+
+/// A node's primitives and the buffers of the same length that its split works in.
+struct Work<'a> {
+    items: &'a mut [Prim],
+    /// Where a partition writes before copying back.
+    scratch: &'a mut [Prim],
+    /// Each primitive's SAH bin.
+    bins: &'a mut [u8],
+    /// Where `items` starts in the whole order.
+    offset: usize,
+    depth: u32,
+}
+
+impl Work<'_> {
+    /// The first `mid` primitives and the rest, each with its share of the buffers.
+    fn split(&mut self, mid: usize) -> (Work<'_>, Work<'_>) {
+        let (li, ri) = self.items.split_at_mut(mid);
+        let (ls, rs) = self.scratch.split_at_mut(mid);
+        let (lb, rb) = self.bins.split_at_mut(mid);
+        let depth = self.depth + 1;
+        (
+            Work {
+                items: li,
+                scratch: ls,
+                bins: lb,
+                offset: self.offset,
+                depth,
+            },
+            Work {
+                items: ri,
+                scratch: rs,
+                bins: rb,
+                offset: self.offset + mid,
+                depth,
+            },
+        )
+    }
+}
+
+/// Subtrees of at least this many primitives, near the root, build their halves on two
+/// threads: below it a task costs more than it saves.
+const PARALLEL_ITEMS: usize = 1 << 13;
+
+/// How deep in the tree halves still build in parallel: 2^4 tasks cover any core count this
+/// machine class has, and the nodes of each parallel half are copied once per level.
+const PARALLEL_DEPTH: u32 = 4;
+
 /// The binary tree the builder makes, flattened depth-first.
 struct BinaryTree(Vec<BinaryNode>);
 
 impl BinaryTree {
-    /// Builds the node for `items` (a slice of `order` starting at `offset`) and returns its index.
+    /// Builds the node for `work.items` and its subtree, appended depth-first; returns how
+    /// many primitives it left out as copies.
     fn build_node<K: Ord>(
         &mut self,
-        input: &Input<'_, K, impl Fn(u32) -> K>,
-        items: &mut [u32],
-        offset: usize,
-        depth: u32,
-        copies: &mut u64,
-    ) -> Result<usize, OutOfMemory> {
-        let (boxes, centroids) = (input.boxes, input.centroids);
-        let bounds = items
-            .iter()
-            .fold(Aabb::EMPTY, |a, &i| a.union(boxes[i as usize]));
+        key: &(impl Fn(u32) -> K + Sync),
+        work: &mut Work<'_>,
+    ) -> Result<u64, OutOfMemory> {
+        // The node's box and its centroids' bounds, in one pass.
+        let (mut bounds, mut cmin, mut cmax) = (
+            Aabb::EMPTY,
+            DVec3::splat(f64::INFINITY),
+            DVec3::splat(f64::NEG_INFINITY),
+        );
+        for p in work.items.iter() {
+            bounds = bounds.union(p.bounds);
+            let c = p.centroid();
+            cmin = cmin.min(c);
+            cmax = cmax.max(c);
+        }
         let index = self.0.len();
         self.0.push(BinaryNode {
             bounds,
-            first: offset as u32,
-            count: items.len() as u32,
+            first: work.offset as u32,
+            count: work.items.len() as u32,
         });
-        if items.len() <= MAX_LEAF {
-            return Ok(index);
+        if work.items.len() <= MAX_LEAF {
+            return Ok(0);
         }
         // Centroid bounds pick the axis.
-        let (cmin, cmax) = items.iter().fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), &i| (lo.min(centroids[i as usize]), hi.max(centroids[i as usize])),
-        );
         let extent = cmax - cmin;
         let axis = if extent.x >= extent.y && extent.x >= extent.z {
             0
@@ -108,52 +182,71 @@ impl BinaryTree {
         } else {
             2
         };
-        let mut items = items;
+        let mut copies = 0;
         if !(extent[axis] > 0.0) {
-            let kept = keep_first_copies(items, input.key);
-            *copies += (items.len() - kept) as u64;
-            items = &mut items[..kept];
+            let kept = keep_first_copies(work.items, key);
+            copies = (work.items.len() - kept) as u64;
+            let whole = std::mem::take(&mut work.items);
+            work.items = &mut whole[..kept];
             self.0[index].count = kept as u32;
             if kept <= MAX_LEAF {
-                return Ok(index);
+                return Ok(copies);
             }
         }
-        let sah = if !(extent[axis] > 0.0) || depth >= SAH_DEPTH {
+        let sah = if !(extent[axis] > 0.0) || work.depth >= SAH_DEPTH {
             // All centroids coincide (no split separates them), or the tree is deep enough that
             // balance matters more than cost.
             None
         } else {
-            sah_split(
-                boxes,
-                centroids,
-                items,
-                axis,
-                cmin[axis],
-                extent[axis],
-                bounds,
-            )?
+            sah_split(work, axis, cmin[axis], extent[axis], bounds)
         };
         let mid = match sah {
             Some(mid) => mid,
-            None if items.len() <= MAX_LEAF => return Ok(index),
+            None if work.items.len() <= MAX_LEAF => return Ok(copies),
             None => {
                 // Object median: sort along the axis, ties by index, so it is deterministic
                 // (and the order total, so the unstable sort, which needs no buffer, serves).
-                items.sort_unstable_by(|&a, &b| {
-                    centroids[a as usize][axis]
-                        .total_cmp(&centroids[b as usize][axis])
-                        .then(a.cmp(&b))
+                work.items.sort_unstable_by(|a, b| {
+                    a.centroid()[axis]
+                        .total_cmp(&b.centroid()[axis])
+                        .then(a.id.cmp(&b.id))
                 });
-                items.len() / 2
+                work.items.len() / 2
             }
         };
-        let (left, right) = items.split_at_mut(mid);
-        self.build_node(input, left, offset, depth + 1, copies)?;
-        let second = self.build_node(input, right, offset + mid, depth + 1, copies)?;
+        let parallel = work.items.len() >= PARALLEL_ITEMS && work.depth < PARALLEL_DEPTH;
+        let (mut left, mut right) = work.split(mid);
+        let second = if parallel {
+            // The right half into a tree of its own, appended after the left half: the same
+            // depth-first array as building one after the other.
+            let (l, r) = rayon::join(
+                || self.build_node(key, &mut left),
+                || {
+                    let mut tree = BinaryTree(try_buffer(2 * right.items.len(), |_| {})?);
+                    let copies = tree.build_node(key, &mut right)?;
+                    Ok::<_, OutOfMemory>((tree, copies))
+                },
+            );
+            let (tree, right_copies) = r?;
+            copies += l? + right_copies;
+            let second = self.0.len();
+            self.0.extend(tree.0.into_iter().map(|mut node| {
+                if node.count == 0 {
+                    node.first += second as u32;
+                }
+                node
+            }));
+            second
+        } else {
+            copies += self.build_node(key, &mut left)?;
+            let second = self.0.len();
+            copies += self.build_node(key, &mut right)?;
+            second
+        };
         let node = &mut self.0[index];
         node.first = second as u32;
         node.count = 0;
-        Ok(index)
+        Ok(copies)
     }
 
     /// Moves every leaf to start at a multiple of [`GROUP`], so that its primitives are one
@@ -228,32 +321,25 @@ impl BinaryTree {
     }
 }
 
-/// What the build reads of the primitives.
-struct Input<'a, K, F: Fn(u32) -> K> {
-    boxes: &'a [Aabb],
-    centroids: &'a [DVec3],
-    /// Equal for exact copies.
-    key: &'a F,
-}
-
 /// Moves the first of each run of equal keys to the front of `items`, in increasing index
 /// order, and returns how many there are: the primitives to keep.
-fn keep_first_copies<K: Ord>(items: &mut [u32], key: impl Fn(u32) -> K) -> usize {
+fn keep_first_copies<K: Ord>(items: &mut [Prim], key: impl Fn(u32) -> K) -> usize {
     // The common case, every item a copy of one, in one pass.
-    let first = items.iter().copied().min().unwrap_or(0);
-    if items.iter().all(|&i| key(i) == key(first)) {
-        items[0] = first;
+    let first = items.iter().map(|p| p.id).min().unwrap_or(0);
+    if items.iter().all(|p| key(p.id) == key(first)) {
+        let at = items.iter().position(|p| p.id == first).unwrap_or(0);
+        items.swap(0, at);
         return 1;
     }
-    items.sort_unstable_by(|&a, &b| key(a).cmp(&key(b)).then(a.cmp(&b)));
+    items.sort_unstable_by(|a, b| key(a.id).cmp(&key(b.id)).then(a.id.cmp(&b.id)));
     let mut kept = 0;
     for i in 0..items.len() {
-        if kept == 0 || key(items[i]) != key(items[kept - 1]) {
+        if kept == 0 || key(items[i].id) != key(items[kept - 1].id) {
             items[kept] = items[i];
             kept += 1;
         }
     }
-    items[..kept].sort_unstable();
+    items[..kept].sort_unstable_by_key(|p| p.id);
     kept
 }
 
@@ -262,27 +348,23 @@ fn groups(n: usize) -> f64 {
     n.div_ceil(GROUP) as f64
 }
 
-/// The binned-SAH split of `items` along `axis`: partitions `items` and returns the split
-/// position, or `None` when a leaf is cheaper (cost model: traversal 1, each group of primitives 1).
+/// The binned-SAH split of `work.items` along `axis`: partitions them (stably: each side keeps
+/// its order, so the tree is deterministic) and returns the split position, or `None` when a
+/// leaf is cheaper (cost model: traversal 1, each group of primitives 1).
 fn sah_split(
-    boxes: &[Aabb],
-    centroids: &[DVec3],
-    items: &mut [u32],
+    work: &mut Work<'_>,
     axis: usize,
     cmin: f64,
     extent: f64,
     bounds: Aabb,
-) -> Result<Option<usize>, OutOfMemory> {
-    let bin_of = |i: u32| {
-        let b = ((centroids[i as usize][axis] - cmin) / extent * BINS as f64) as usize;
-        b.min(BINS - 1)
-    };
+) -> Option<usize> {
     let mut counts = [0usize; BINS];
     let mut bin_boxes = [Aabb::EMPTY; BINS];
-    for &i in items.iter() {
-        let b = bin_of(i);
+    for (p, bin) in work.items.iter().zip(work.bins.iter_mut()) {
+        let b = (((p.centroid()[axis] - cmin) / extent * BINS as f64) as usize).min(BINS - 1);
+        *bin = b as u8;
         counts[b] += 1;
-        bin_boxes[b] = bin_boxes[b].union(boxes[i as usize]);
+        bin_boxes[b] = bin_boxes[b].union(p.bounds);
     }
     // Cost of splitting after each bin, from prefix and suffix sweeps.
     let mut best = (f64::INFINITY, 0usize);
@@ -307,26 +389,26 @@ fn sah_split(
             best = (cost, b);
         }
     }
+    let items = work.items.len();
     let total = bounds.area();
     let split_cost = 1.0 + best.0 / total;
-    if !(best.0 < f64::INFINITY) || (items.len() <= MAX_LEAF && !(split_cost < groups(items.len())))
-    {
-        return Ok(None);
+    if !(best.0 < f64::INFINITY) || (items <= MAX_LEAF && !(split_cost < groups(items))) {
+        return None;
     }
-    // Partition: bins 0..=best go left, stable order otherwise (deterministic).
-    let mut left: Vec<u32> = try_buffer(items.len(), |_| {})?;
-    let mut right: Vec<u32> = try_buffer(items.len(), |_| {})?;
-    for &i in items.iter() {
-        if bin_of(i) <= best.1 {
-            left.push(i);
+    // Bins 0..=best go left, the rest right, each in its order.
+    let mid: usize = counts[..=best.1].iter().sum();
+    let (mut l, mut r) = (0, mid);
+    for (p, &bin) in work.items.iter().zip(work.bins.iter()) {
+        if usize::from(bin) <= best.1 {
+            work.scratch[l] = *p;
+            l += 1;
         } else {
-            right.push(i);
+            work.scratch[r] = *p;
+            r += 1;
         }
     }
-    let mid = left.len();
-    items[..mid].copy_from_slice(&left);
-    items[mid..].copy_from_slice(&right);
-    Ok(Some(mid))
+    work.items.copy_from_slice(&work.scratch[..items]);
+    Some(mid)
 }
 
 #[cfg(test)]
@@ -335,13 +417,22 @@ mod tests {
 
     #[test]
     fn keep_first_copies_sorts_and_keeps_the_earliest() {
-        let mut items = [9, 4, 7, 1, 3];
+        let prims = |ids: &[u32]| -> Vec<Prim> {
+            ids.iter()
+                .map(|&id| Prim {
+                    bounds: Aabb::EMPTY,
+                    id,
+                })
+                .collect()
+        };
+        let ids = |p: &[Prim]| p.iter().map(|p| p.id).collect::<Vec<_>>();
+        let mut items = prims(&[9, 4, 7, 1, 3]);
         // Keys: 9 → 0, 4 → 1, 7 → 1, 1 → 0, 3 → 2.
         let key = |i: u32| [0, 0, 9, 2, 1, 9, 9, 1, 9, 0][i as usize];
         let kept = keep_first_copies(&mut items, key);
-        assert_eq!(&items[..kept], &[1, 3, 4]);
-        let mut same = [5, 2, 8];
+        assert_eq!(ids(&items[..kept]), [1, 3, 4]);
+        let mut same = prims(&[5, 2, 8]);
         assert_eq!(keep_first_copies(&mut same, |_| 0), 1);
-        assert_eq!(same[0], 2);
+        assert_eq!(same[0].id, 2);
     }
 }

@@ -367,3 +367,68 @@ mod tests {
         assert_eq!(found, (0..10).map(|k| k * 100).collect::<Vec<_>>());
     }
 }
+
+#[cfg(test)]
+mod deterministic_build {
+    use super::*;
+
+    /// A fixed pseudo-random scene's tree (every 97th box at one centre, keys repeating every
+    /// 5, so copies are left out too), hashed: nodes' boxes, children and leaves, the order.
+    pub fn hash(n: u32) -> u128 {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let boxes: Vec<Aabb> = (0..n)
+            .map(|i| {
+                let c = Vec3::new(next() * 100.0, next() * 100.0, next() * 10.0);
+                let c = if i % 97 == 0 { Vec3::splat(5.0) } else { c };
+                Aabb::of_sphere(c, 0.01 + next())
+            })
+            .collect();
+        let bvh = Bvh::build_keyed(&boxes, |i| i % 5).unwrap();
+        let mut h = xxhash_rust::xxh3::Xxh3::new();
+        for node in &bvh.nodes {
+            for a in 0..3 {
+                for v in node.min[a]
+                    .to_array()
+                    .into_iter()
+                    .chain(node.max[a].to_array())
+                {
+                    h.update(&v.to_bits().to_le_bytes());
+                }
+            }
+            for k in 0..WIDTH {
+                h.update(&node.first[k].to_le_bytes());
+                h.update(&node.count[k].to_le_bytes());
+            }
+            h.update(&node.valid.to_le_bytes());
+        }
+        for o in &bvh.order {
+            h.update(&o.to_le_bytes());
+        }
+        h.update(&bvh.copies.to_le_bytes());
+        h.digest128()
+    }
+
+    /// The build splits its work over rayon's threads near the root; the tree must not depend
+    /// on how many there are. 100,000 boxes split in parallel down to depth 4 (of 12,500).
+    #[test]
+    fn the_tree_is_the_same_for_any_thread_count() {
+        let in_pool = |threads: usize, n: u32| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| hash(n))
+        };
+        for n in [3u32, 17, 1000, 100_000] {
+            let one = in_pool(1, n);
+            assert_eq!(in_pool(2, n), one, "{n} boxes");
+            assert_eq!(in_pool(5, n), one, "{n} boxes");
+        }
+    }
+}
