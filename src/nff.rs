@@ -18,10 +18,12 @@
 
 use glam::DVec3;
 
+use crate::diag::{Code, Diag};
 use crate::limits::MAX_COORDINATE;
 use crate::scene::{
     Camera, DEFAULT_SETTINGS, Light, LightKind, Material, Plane, RenderSettings, Scene, Sphere,
 };
+use crate::source::Span;
 
 /// An NFF file that cannot be read: where, and why.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -30,6 +32,10 @@ pub struct NffError {
     pub line: usize,
     /// 1-based column, in characters.
     pub column: usize,
+    /// The bytes it concerns (the word, or the end of the file).
+    pub span: Span,
+    /// A primitive rayq does not model (`c`, `pp`), rather than a malformed file.
+    pub unsupported: bool,
     /// What is wrong.
     pub message: String,
 }
@@ -42,13 +48,39 @@ impl std::fmt::Display for NffError {
 
 impl std::error::Error for NffError {}
 
+impl NffError {
+    /// The error as a diagnostic, rendered as every other one is.
+    pub fn diag(&self) -> Diag {
+        if self.unsupported {
+            Diag::error(Code::NffUnsupported, self.message.clone())
+                .with_label(self.span, "not modelled")
+                .with_help("rayq models spheres and planes; remove it or replace it with spheres")
+        } else {
+            Diag::error(Code::NffMalformed, self.message.clone())
+                .with_label(self.span, "here")
+                .with_help("NFF.TXT (Haines, the Standard Procedural Databases) gives the format")
+        }
+    }
+}
+
 /// A change the mapping made that the file's author should know of, at the line it concerns.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct NffWarning {
     /// 1-based line.
     pub line: usize,
+    /// The primitive it concerns.
+    pub span: Span,
     /// What was changed.
     pub message: String,
+}
+
+impl NffWarning {
+    /// The warning as a diagnostic.
+    pub fn diag(&self) -> Diag {
+        Diag::warning(Code::NffPolygonAsPlane, self.message.clone())
+            .with_label(self.span, "this polygon")
+            .with_help("the SPD's rule 11 asks for this change to be reported with the image")
+    }
 }
 
 /// A scene read from NFF, with the warnings of its mapping.
@@ -66,35 +98,54 @@ struct Word<'a> {
     text: &'a str,
     line: usize,
     column: usize,
+    /// Byte offset in the file.
+    start: usize,
+}
+
+impl Word<'_> {
+    fn span(&self) -> Span {
+        Span::new(self.start, self.start + self.text.len())
+    }
 }
 
 struct Words<'a> {
     words: std::vec::IntoIter<Word<'a>>,
-    /// Where the text ends, for "expected … at the end".
-    end: (usize, usize),
+    /// Where the text ends (line, column, byte), for "expected … at the end".
+    end: (usize, usize, usize),
 }
 
 impl<'a> Words<'a> {
     fn new(text: &'a str) -> Self {
         let mut words = Vec::new();
-        let mut end = (1, 1);
-        for (i, line) in text.lines().enumerate() {
-            let line_text = line.split('#').next().unwrap_or("");
+        let mut end = (1, 1, 0);
+        let mut line_start = 0;
+        for (i, line) in text.split_inclusive('\n').enumerate() {
+            let content = line.trim_end_matches(['\n', '\r']);
+            let code = content.split('#').next().unwrap_or("");
             let mut column = 1;
-            let mut rest = line_text;
-            while let Some(start) = rest.find(|c: char| !c.is_whitespace()) {
-                column += rest[..start].chars().count();
-                rest = &rest[start..];
+            let mut at = 0;
+            let mut rest = code;
+            while let Some(skip) = rest.find(|c: char| !c.is_whitespace()) {
+                column += rest[..skip].chars().count();
+                at += skip;
+                rest = &rest[skip..];
                 let len = rest.find(char::is_whitespace).unwrap_or(rest.len());
                 words.push(Word {
                     text: &rest[..len],
                     line: i + 1,
                     column,
+                    start: line_start + at,
                 });
                 column += rest[..len].chars().count();
+                at += len;
                 rest = &rest[len..];
             }
-            end = (i + 1, line.chars().count() + 1);
+            end = (
+                i + 1,
+                content.chars().count() + 1,
+                line_start + content.len(),
+            );
+            line_start += line.len();
         }
         Words {
             words: words.into_iter(),
@@ -110,6 +161,8 @@ impl<'a> Words<'a> {
         NffError {
             line: self.end.0,
             column: self.end.1,
+            span: Span::at(self.end.2),
+            unsupported: false,
             message,
         }
     }
@@ -156,7 +209,16 @@ fn at(w: Word<'_>, message: String) -> NffError {
     NffError {
         line: w.line,
         column: w.column,
+        span: w.span(),
+        unsupported: false,
         message,
+    }
+}
+
+fn unsupported(w: Word<'_>, message: &str) -> NffError {
+    NffError {
+        unsupported: true,
+        ..at(w, message.to_owned())
     }
 }
 
@@ -323,6 +385,7 @@ pub fn read(text: &str) -> Result<Nff, NffError> {
                 });
                 warnings.push(NffWarning {
                     line: w.line,
+                    span: w.span(),
                     message: format!(
                         "the polygon of {n} vertices became the infinite plane through it: rayq \
                          models no polygons"
@@ -330,15 +393,15 @@ pub fn read(text: &str) -> Result<Nff, NffError> {
                 });
             }
             "c" => {
-                return Err(at(
+                return Err(unsupported(
                     w,
-                    "cones and cylinders (`c`) are not modelled in rayq".into(),
+                    "cones and cylinders (`c`) are not modelled in rayq",
                 ));
             }
             "pp" => {
-                return Err(at(
+                return Err(unsupported(
                     w,
-                    "polygonal patches (`pp`) are not modelled in rayq".into(),
+                    "polygonal patches (`pp`) are not modelled in rayq",
                 ));
             }
             other => {

@@ -133,7 +133,14 @@ fn malformed_files_give_their_diagnostics() {
         });
     }
     // Every code a scene file can produce has a malformed file of its own.
-    let uncoverable = ["rayq::io::file_too_large", "rayq::io::out_of_memory"];
+    // The NFF reader's codes come from `.nff` files, whose snapshots are in tests/nff.rs.
+    let uncoverable = [
+        "rayq::io::file_too_large",
+        "rayq::io::out_of_memory",
+        "rayq::nff::unsupported",
+        "rayq::nff::malformed",
+        "rayq::nff::polygon_as_plane",
+    ];
     let missing: Vec<&str> = Code::ALL
         .iter()
         .map(|c| c.as_str())

@@ -60,7 +60,10 @@ fn render_reads_nff_by_its_extension_and_says_where_it_is_wrong() {
     };
     let (code, err) = run(&good);
     assert_eq!(code, Some(0), "{err}");
-    assert!(err.contains("one.nff:10: the polygon of 3 vertices became the infinite plane"));
+    assert!(
+        err.contains("rayq::nff::polygon_as_plane") && err.contains("one.nff:10:1]"),
+        "{err}"
+    );
     let image = image::open(&out).unwrap().to_rgb8();
     assert_eq!(image.dimensions(), (8, 6));
     // Next to the centre the eye sees the red sphere near (0, −1, 0): N = (0, −1, 0), the light
@@ -77,7 +80,9 @@ fn render_reads_nff_by_its_extension_and_says_where_it_is_wrong() {
     let (code, err) = run(&bad);
     assert_eq!(code, Some(1));
     assert!(
-        err.contains("bad.nff:2:3: cones and cylinders (`c`) are not modelled"),
+        err.contains("rayq::nff::unsupported")
+            && err.contains("cones and cylinders (`c`) are not modelled")
+            && err.contains("bad.nff:2:3]"),
         "{err}"
     );
     assert!(!out.exists());
@@ -167,4 +172,34 @@ fn the_generated_sphereflake_is_the_spds() {
     assert_eq!(common::g6(0.006_172_839_5), "0.00617284");
     assert_eq!(common::g6(100_000.0), "100000");
     assert_eq!(common::g6(1_234_567.0), "1.23457e+06");
+}
+
+/// How NFF problems read: one snapshot per kind, rendered as every diagnostic is.
+#[test]
+fn nff_diagnostics_read_like_every_other() {
+    let cases = [
+        ("unsupported", "s 0 0 0 1\n  pp 3\n0 0 0 0 0 1\n"),
+        (
+            "bad_number",
+            "v\nfrom 0 0 0\nat 1 0 0\nup 0 0 1\nangle forty\n",
+        ),
+        ("end_of_file", "s 0 0 0\n"),
+        ("polygon_as_plane", "p 3\n0 0 0\n1 0 0\n0 1 0\n"),
+    ];
+    for (name, text) in cases {
+        let source = rayq::source::Source::new(format!("{name}.nff"), text);
+        let mut diags = rayq::diag::Diagnostics::with_cap(10);
+        match rayq::nff::read(text) {
+            Ok(nff) => nff.warnings.iter().for_each(|w| diags.push(w.diag())),
+            Err(e) => diags.push(e.diag()),
+        }
+        let rendered = rayq::diag::render_all_human(&diags, &source, rayq::diag::Style::Plain);
+        insta::with_settings!({
+            snapshot_path => "snapshots/nff",
+            prepend_module_to_snapshot => false,
+            omit_expression => true,
+        }, {
+            insta::assert_snapshot!(name, rendered);
+        });
+    }
 }

@@ -23,17 +23,13 @@ pub(super) fn run(args: &ImportArgs, io: &mut Io<'_>) -> u8 {
             return EXIT_USAGE;
         }
     };
-    let nff = match crate::nff::read(source.text()) {
-        Ok(nff) => nff,
-        Err(e) => {
-            let _ = writeln!(io.stderr, "error: {}:{e}", source.name());
-            let _ = writeln!(
-                io.stderr,
-                "{}: not imported; the output was not written",
-                source.name()
-            );
-            return EXIT_SCENE_ERRORS;
-        }
+    let Some(nff) = super::read_nff(&source, io) else {
+        let _ = writeln!(
+            io.stderr,
+            "{}: not imported; the output was not written",
+            source.name()
+        );
+        return EXIT_SCENE_ERRORS;
     };
     let mut text = format!(
         "// Imported by `rayq import` from {}, as docs/language.md (\"NFF input\") maps NFF.\n",

@@ -232,6 +232,22 @@ fn read_source(path: &Path, io: &mut Io<'_>) -> Result<Source, String> {
     Source::from_bytes(path.display().to_string(), bytes).map_err(|e| e.to_string())
 }
 
+/// Reads NFF text, printing its error or its warnings as diagnostics; `None` on an error.
+fn read_nff(source: &Source, io: &mut Io<'_>) -> Option<crate::nff::Nff> {
+    let nff = crate::nff::read(source.text());
+    let mut diags = crate::diag::Diagnostics::with_cap(usize::MAX);
+    match &nff {
+        Ok(nff) => nff.warnings.iter().for_each(|w| diags.push(w.diag())),
+        Err(e) => diags.push(e.diag()),
+    }
+    let _ = write!(
+        io.stderr,
+        "{}",
+        crate::diag::render_all_human(&diags, source, io.style)
+    );
+    nff.ok()
+}
+
 /// The image format `path`'s extension names; `None` once the problem is printed.
 fn output_format(path: &Path, io: &mut Io<'_>) -> Option<crate::render::output::Format> {
     let format = crate::render::output::Format::from_path(path);

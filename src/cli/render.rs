@@ -277,24 +277,9 @@ fn scene_of(args: &RenderArgs, source: &Source, io: &mut Io<'_>) -> Result<Scene
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("nff"))
     {
-        return match crate::nff::read(source.text()) {
-            Ok(nff) => {
-                for w in &nff.warnings {
-                    let _ = writeln!(
-                        io.stderr,
-                        "warning: {}:{}: {}",
-                        source.name(),
-                        w.line,
-                        w.message
-                    );
-                }
-                Ok(nff.scene)
-            }
-            Err(e) => {
-                let _ = writeln!(io.stderr, "error: {}:{e}", source.name());
-                Err(EXIT_SCENE_ERRORS)
-            }
-        };
+        return super::read_nff(source, io)
+            .map(|nff| nff.scene)
+            .ok_or(EXIT_SCENE_ERRORS);
     }
     let compiled = crate::compile(source, &args.front.options());
     let _ = write!(

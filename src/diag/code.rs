@@ -107,7 +107,15 @@ codes! {
     TooManyLights = "rayq::check::too_many_lights",
     /// More planes than the plane limit.
     TooManyPlanes = "rayq::check::too_many_planes",
+    // NFF input (`rayq render scene.nff`, `rayq import`).
+    /// An NFF primitive rayq does not model: cones and cylinders (`c`), patches (`pp`).
+    NffUnsupported = "rayq::nff::unsupported",
+    /// An NFF file that does not follow NFF.TXT: a bad number, a missing value, an unknown
+    /// primitive.
+    NffMalformed = "rayq::nff::malformed",
     // Warnings.
+    /// An NFF polygon drawn as the infinite plane through it.
+    NffPolygonAsPlane = "rayq::nff::polygon_as_plane",
     /// A material no object uses.
     UnusedMaterial = "rayq::check::unused_material",
     /// A `let` whose value is never used.
