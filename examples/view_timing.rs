@@ -1,7 +1,8 @@
-//! Times the viewer's response to a camera move on model1 at 640×360: the time to the first
-//! preview and to the full frame, through the viewer's own job control (the same calls the
-//! window makes). Also a move while a frame is in flight (cancel plus restart).
-//! `cargo run --release --example view_timing [runs]`; prints min and median, asserts nothing.
+//! Times the viewer's response to a camera move at 640×360 (model1, or the scene file named):
+//! the time to the first preview and to the full frame, through the viewer's own job control
+//! (the same calls the window makes). Also a move while a frame is in flight (cancel plus
+//! restart). `cargo run --release --example view_timing [runs] [FILE.scene]`; prints min and
+//! median, asserts nothing.
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -17,10 +18,15 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(20);
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/model1.scene");
-    let text = std::fs::read_to_string(path).expect("scenes/model1.scene is readable");
-    let compiled = rayq::compile(&Source::new("model1.scene", text), &Default::default());
-    let scene = compiled.scene.expect("model1 compiles");
+    let path = std::env::args()
+        .nth(2)
+        .unwrap_or_else(|| concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/model1.scene").to_owned());
+    let name = std::path::Path::new(&path)
+        .file_name()
+        .map_or_else(|| path.clone(), |n| n.to_string_lossy().into_owned());
+    let text = std::fs::read_to_string(&path).expect("the scene file is readable");
+    let compiled = rayq::compile(&Source::new(name.clone(), text), &Default::default());
+    let scene = compiled.scene.expect("the scene compiles");
     let mut settings = Settings::from_render(&scene.settings);
     settings.width = 640;
     settings.height = 360;
@@ -71,7 +77,7 @@ fn main() {
         full.sort();
         let ms = |d: Duration| d.as_secs_f64() * 1e3;
         println!(
-            "model1 640x360, camera move{}: first preview min {:.1} ms median {:.1} ms; \
+            "{name} 640x360, camera move{}: first preview min {:.1} ms median {:.1} ms; \
              full frame min {:.1} ms median {:.1} ms ({runs} runs, {rays} rays)",
             if in_flight { " during a frame" } else { "" },
             ms(first[0]),

@@ -59,23 +59,7 @@ impl Scene {
             format_args!("{settings:?}{camera:?}{materials:?}{lights:?}"),
         );
         let h = &mut hashing.0;
-        // Each object's numbers in one update: 36 bytes, f64 bits then the material index.
-        let object = |h: &mut xxhash_rust::xxh3::Xxh3, numbers: [f64; 4], material: u32| {
-            let mut bytes = [0u8; 36];
-            for (chunk, x) in bytes.chunks_exact_mut(8).zip(numbers) {
-                chunk.copy_from_slice(&x.to_bits().to_le_bytes());
-            }
-            bytes[32..].copy_from_slice(&material.to_le_bytes());
-            h.update(&bytes);
-        };
-        for Sphere {
-            center,
-            radius,
-            material,
-        } in spheres
-        {
-            object(h, [center.x, center.y, center.z, *radius], *material);
-        }
+        hash_spheres(h, spheres);
         // The count between the lists, so that no sphere can pass for a plane.
         h.update(&(spheres.len() as u64).to_le_bytes());
         for Plane {
@@ -84,9 +68,38 @@ impl Scene {
             material,
         } in planes
         {
-            object(h, [normal.x, normal.y, normal.z, *offset], *material);
+            hash_object(h, [normal.x, normal.y, normal.z, *offset], *material);
         }
         h.digest128()
+    }
+
+    /// A fingerprint of the spheres alone (centres, radii, materials), which decide the BVH:
+    /// scenes that differ only in camera, lights or settings share it.
+    pub fn spheres_fingerprint(&self) -> u128 {
+        let mut h = xxhash_rust::xxh3::Xxh3::new();
+        hash_spheres(&mut h, &self.spheres);
+        h.digest128()
+    }
+}
+
+/// Each object's numbers in one update: 36 bytes, f64 bits then the material index.
+fn hash_object(h: &mut xxhash_rust::xxh3::Xxh3, numbers: [f64; 4], material: u32) {
+    let mut bytes = [0u8; 36];
+    for (chunk, x) in bytes.chunks_exact_mut(8).zip(numbers) {
+        chunk.copy_from_slice(&x.to_bits().to_le_bytes());
+    }
+    bytes[32..].copy_from_slice(&material.to_le_bytes());
+    h.update(&bytes);
+}
+
+fn hash_spheres(h: &mut xxhash_rust::xxh3::Xxh3, spheres: &[Sphere]) {
+    for Sphere {
+        center,
+        radius,
+        material,
+    } in spheres
+    {
+        hash_object(h, [center.x, center.y, center.z, *radius], *material);
     }
 }
 

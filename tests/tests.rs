@@ -13,6 +13,7 @@ mod nff;
 mod numerics;
 mod parse;
 mod parts;
+mod refit;
 mod render;
 mod robust;
 mod scenes;

@@ -190,6 +190,15 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, film::OutOfMemory> {
     PreparedScene::try_new(scene)
 }
 
+/// [`prepare`], reusing `previous`'s BVH when it was prepared from the same spheres (a camera
+/// move, a change of lights or settings): linear work in place of a build, the same result.
+pub fn prepare_reusing(
+    scene: &Scene,
+    previous: Option<&PreparedScene>,
+) -> Result<PreparedScene, film::OutOfMemory> {
+    PreparedScene::try_reusing(scene, previous)
+}
+
 /// Renders the window `film` holds (any rectangle of the frame, from
 /// [`Film::try_for_window`] with the scene's samples) as [`render`] does. Each pixel comes out
 /// exactly as in a render of the whole frame.

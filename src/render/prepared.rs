@@ -180,6 +180,9 @@ pub struct PreparedScene {
     pub samples: u32,
     /// Adaptive sampling threshold (`adaptive.rs`); 0 samples every pixel alike.
     pub adaptive: f32,
+    /// The spheres' fingerprint, where [`PreparedScene::try_reusing`] made it, so that the next
+    /// call can tell whether the tree fits.
+    tree_key: Option<u128>,
 }
 
 impl PreparedScene {
@@ -194,6 +197,59 @@ impl PreparedScene {
     /// [`PreparedScene::new`], or [`OutOfMemory`]: every buffer whose size is the sphere count
     /// is reserved fallibly (planes and lights are bounded by their limits).
     pub fn try_new(scene: &Scene) -> Result<Self, OutOfMemory> {
+        PreparedScene::try_with_tree(scene, PreparedScene::build_tree(scene)?)
+    }
+
+    /// [`PreparedScene::try_new`], reusing `previous`'s tree when its spheres were the same
+    /// (as after a camera move in the viewer): a refit, linear in the spheres, instead of a
+    /// build. The result is the same, bit for bit, as [`PreparedScene::try_new`]'s.
+    pub fn try_reusing(
+        scene: &Scene,
+        previous: Option<&PreparedScene>,
+    ) -> Result<Self, OutOfMemory> {
+        let key = scene.spheres_fingerprint();
+        let tree = match previous {
+            Some(p) if p.tree_key == Some(key) => p.bvh.try_clone()?,
+            _ => PreparedScene::build_tree(scene)?,
+        };
+        let mut prepared = PreparedScene::try_with_tree(scene, tree)?;
+        prepared.tree_key = Some(key);
+        Ok(prepared)
+    }
+
+    /// The BVH's shape over the scene's spheres. It is built on boxes relative to the centre
+    /// of the sphere centres' bounds, not to the eye, so that it does not depend on the camera
+    /// and a camera move only refits it; [`PreparedScene::try_with_tree`] then sets its boxes
+    /// camera-relative.
+    fn build_tree(scene: &Scene) -> Result<Bvh, OutOfMemory> {
+        let (lo, hi) = scene.spheres.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), sp| (lo.min(sp.center), hi.max(sp.center)),
+        );
+        let origin = if scene.spheres.is_empty() {
+            DVec3::ZERO
+        } else {
+            0.5 * lo + 0.5 * hi
+        };
+        let boxes: Vec<Aabb> = try_buffer(scene.spheres.len(), |v| {
+            v.extend(
+                scene
+                    .spheres
+                    .iter()
+                    .map(|sp| Aabb::of_sphere((sp.center - origin).as_vec3(), sp.radius as f32)),
+            )
+        })?;
+        // Exact copies of a sphere (same centre, radius and material) are drawn once.
+        Bvh::build_keyed(&boxes, |i| {
+            let sp = &scene.spheres[i as usize];
+            let c = sp.center.to_array().map(f64::to_bits);
+            (c, sp.radius.to_bits(), sp.material)
+        })
+    }
+
+    /// Translates `scene` so the eye is the origin (in f64), converts to f32 and fits `bvh`, a
+    /// tree [`PreparedScene::build_tree`] built for the same spheres, to it.
+    fn try_with_tree(scene: &Scene, mut bvh: Bvh) -> Result<Self, OutOfMemory> {
         let eye = scene.camera.eye;
         let s = &scene.settings;
         let mut materials: Vec<PreparedMaterial> =
@@ -209,26 +265,6 @@ impl PreparedScene {
         };
 
         // Spheres: camera-relative centres, BVH order.
-        let n = scene.spheres.len();
-        let centers: Vec<Vec3> = try_buffer(n, |v| {
-            v.extend(scene.spheres.iter().map(|sp| (sp.center - eye).as_vec3()))
-        })?;
-        let boxes: Vec<Aabb> = try_buffer(n, |v| {
-            v.extend(
-                scene
-                    .spheres
-                    .iter()
-                    .zip(&centers)
-                    .map(|(sp, &c)| Aabb::of_sphere(c, sp.radius as f32)),
-            )
-        })?;
-        // Exact copies of a sphere (same centre, radius and material) are drawn once.
-        let bvh = Bvh::build_keyed(&boxes, |i| {
-            let sp = &scene.spheres[i as usize];
-            let c = sp.center.to_array().map(f64::to_bits);
-            (c, sp.radius.to_bits(), sp.material)
-        })?;
-        drop(boxes);
         let mut spheres = Spheres {
             data: try_buffer(bvh.order.len(), |_| {})?,
             material: try_buffer(bvh.order.len(), |_| {})?,
@@ -239,12 +275,16 @@ impl PreparedScene {
                 (Vec3::ZERO, 0.0, default_material)
             } else {
                 let sp = &scene.spheres[i as usize];
-                (centers[i as usize], sp.radius as f32, material(sp.material))
+                let c = (sp.center - eye).as_vec3();
+                (c, sp.radius as f32, material(sp.material))
             };
             spheres.data.push([c.x, c.y, c.z, r]);
             spheres.material.push(m);
         }
-        drop(centers);
+        bvh.refit(|slot| {
+            let [x, y, z, r] = spheres.data[slot];
+            Aabb::of_sphere(Vec3::new(x, y, z), r)
+        });
         let groups = spheres.data.len() / GROUP;
         spheres.groups = try_buffer(groups, |_| {})?;
         spheres
@@ -338,6 +378,7 @@ impl PreparedScene {
             } else {
                 0.0
             },
+            tree_key: None,
         };
         prepared.eye_media = prepared.media_at_eye();
         Ok(prepared)

@@ -5,7 +5,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crate::render::{self, Film, Progress, RayStats, RenderError, RenderOptions};
+use crate::render::{self, Film, PreparedScene, Progress, RayStats, RenderError, RenderOptions};
 use crate::scene::Scene;
 
 /// Called from render threads after each film publication (the viewer asks for a repaint).
@@ -92,10 +92,12 @@ struct Running {
 ///
 /// The film is shared with the job through an `Arc` and is read by the UI while the job writes
 /// it. A restart at the same size reuses the film, so tiles not yet redrawn keep showing the
-/// previous frame instead of going black.
+/// previous frame instead of going black. Each job leaves its prepared scene behind, so that
+/// the next one, after a camera move, refits its BVH instead of building it again.
 pub struct JobControl {
     options: RenderOptions,
     film: Option<Arc<Film>>,
+    prepared: Arc<Mutex<Option<PreparedScene>>>,
     running: Option<Running>,
     /// Film publications so far, over all jobs; the UI re-uploads the preview when it changes.
     updates: Arc<AtomicU64>,
@@ -108,6 +110,7 @@ impl JobControl {
         JobControl {
             options,
             film: None,
+            prepared: Arc::new(Mutex::new(None)),
             running: None,
             updates: Arc::new(AtomicU64::new(0)),
             notify,
@@ -161,6 +164,7 @@ impl JobControl {
         let thread_status = Arc::clone(&status);
         let updates = Arc::clone(&self.updates);
         let notify = Arc::clone(&self.notify);
+        let cache = Arc::clone(&self.prepared);
         let handle = std::thread::Builder::new()
             .name("rayq-view-render".into())
             .spawn(move || {
@@ -177,7 +181,22 @@ impl JobControl {
                     updates.fetch_add(1, Ordering::Relaxed);
                     notify();
                 };
-                let result = render::render(&scene, &options, &film, &thread_cancel, &progress);
+                // Only one job runs at a time (`start` joins the last), so the cache is ours.
+                let previous = cache.lock().unwrap_or_else(PoisonError::into_inner).take();
+                let result = render::prepare_reusing(&scene, previous.as_ref())
+                    .map_err(RenderError::OutOfMemory)
+                    .and_then(|prepared| {
+                        drop(previous);
+                        let result = render::render_prepared(
+                            &prepared,
+                            &options,
+                            &film,
+                            &thread_cancel,
+                            &progress,
+                        );
+                        *cache.lock().unwrap_or_else(PoisonError::into_inner) = Some(prepared);
+                        result
+                    });
                 {
                     let mut st = thread_status.lock().unwrap_or_else(PoisonError::into_inner);
                     st.elapsed = start.elapsed();

@@ -189,6 +189,11 @@ impl BinaryTree {
             let whole = std::mem::take(&mut work.items);
             work.items = &mut whole[..kept];
             self.0[index].count = kept as u32;
+            // The box of what is kept: a copy left out may have had a larger one.
+            self.0[index].bounds = work
+                .items
+                .iter()
+                .fold(Aabb::EMPTY, |b, p| b.union(p.bounds));
             if kept <= MAX_LEAF {
                 return Ok(copies);
             }
@@ -243,7 +248,11 @@ impl BinaryTree {
             copies += self.build_node(key, &mut right)?;
             second
         };
+        // The children's union rather than the box of every item: copies left out below
+        // would otherwise stay in it (and a refit, which sees only what is kept, would differ).
+        let bounds = self.0[index + 1].bounds.union(self.0[second].bounds);
         let node = &mut self.0[index];
+        node.bounds = bounds;
         node.first = second as u32;
         node.count = 0;
         Ok(copies)

@@ -11,6 +11,7 @@
 //! lengths, so the tree of a scene scaled by 2^k is the same tree.
 
 mod build;
+mod refit;
 
 use glam::{DVec3, Vec3, Vec3A, Vec4};
 
@@ -111,6 +112,25 @@ impl WideNode {
         count: [0; WIDTH],
         valid: 0,
     };
+
+    /// Sets child `lane`'s box.
+    fn set(&mut self, lane: usize, bounds: Aabb) {
+        for axis in 0..3 {
+            self.min[axis][lane] = bounds.min[axis];
+            self.max[axis][lane] = bounds.max[axis];
+        }
+    }
+
+    /// The union of the children's boxes.
+    fn bounds(&self) -> Aabb {
+        (0..WIDTH)
+            .filter(|lane| self.valid & (1 << lane) != 0)
+            .map(|lane| Aabb {
+                min: Vec3::new(self.min[0][lane], self.min[1][lane], self.min[2][lane]),
+                max: Vec3::new(self.max[0][lane], self.max[1][lane], self.max[2][lane]),
+            })
+            .fold(Aabb::EMPTY, Aabb::union)
+    }
 }
 
 /// A padding entry of [`Bvh::order`]: no primitive.
@@ -372,9 +392,8 @@ mod tests {
 mod deterministic_build {
     use super::*;
 
-    /// A fixed pseudo-random scene's tree (every 97th box at one centre, keys repeating every
-    /// 5, so copies are left out too), hashed: nodes' boxes, children and leaves, the order.
-    pub fn hash(n: u32) -> u128 {
+    /// A fixed pseudo-random scene's boxes: every 97th at one centre.
+    pub fn boxes(n: u32) -> Vec<Aabb> {
         let mut s = 0x9e37_79b9_7f4a_7c15u64;
         let mut next = || {
             s ^= s << 13;
@@ -382,14 +401,22 @@ mod deterministic_build {
             s ^= s << 17;
             (s >> 40) as f32 / (1u64 << 24) as f32
         };
-        let boxes: Vec<Aabb> = (0..n)
+        (0..n)
             .map(|i| {
                 let c = Vec3::new(next() * 100.0, next() * 100.0, next() * 10.0);
                 let c = if i % 97 == 0 { Vec3::splat(5.0) } else { c };
                 Aabb::of_sphere(c, 0.01 + next())
             })
-            .collect();
-        let bvh = Bvh::build_keyed(&boxes, |i| i % 5).unwrap();
+            .collect()
+    }
+
+    /// The tree of [`boxes`] (keys repeating every 5, so copies are left out too), hashed.
+    pub fn hash(n: u32) -> u128 {
+        hash_of(&Bvh::build_keyed(&boxes(n), |i| i % 5).unwrap())
+    }
+
+    /// A tree's nodes' boxes, children and leaves, and its order, hashed.
+    pub fn hash_of(bvh: &Bvh) -> u128 {
         let mut h = xxhash_rust::xxh3::Xxh3::new();
         for node in &bvh.nodes {
             for a in 0..3 {
