@@ -133,6 +133,30 @@ fn merged_parts_equal_the_single_render() {
 }
 
 /// One-pixel strips, and rectangles that meet the frame's edges off the tile grid.
+/// The same render is the same file, byte for byte, in every format: each process has its own
+/// hash-map order, so five renders would show an attribute order taken from one.
+#[test]
+fn the_same_render_is_the_same_file() {
+    let frame = Frame::new(&SCENE.replace("width: 48, height: 250", "width: 8, height: 6"));
+    for format in ["exr", "png", "hdr", "ppm"] {
+        let first = std::fs::read(frame.render(&format!("0.{format}"), &[])).unwrap();
+        for k in 1..5 {
+            let again = std::fs::read(frame.render(&format!("{k}.{format}"), &[])).unwrap();
+            assert!(
+                again == first,
+                "render {k} to .{format} differs from the first"
+            );
+        }
+    }
+    let header = read_header(&frame.path("0.exr")).unwrap();
+    let tag = header.tag.expect("the part attribute");
+    assert_eq!(
+        (tag.samples, tag.version.as_str()),
+        (4, env!("CARGO_PKG_VERSION"))
+    );
+    assert_eq!(tag.scene.len(), 32, "{tag:?}");
+}
+
 #[test]
 fn strips_and_regions_merge_exactly() {
     let scene = SCENE.replace("width: 48, height: 250", "width: 37, height: 20");

@@ -33,7 +33,7 @@ pub fn plan(paths: &[PathBuf]) -> Result<Plan, OutputError> {
         let header = read_header(path)?;
         let Some(tag) = &header.tag else {
             return Err(OutputError::Part(format!(
-                "`{}` is not a part rayq rendered: it has no `rayq.scene` attribute",
+                "`{}` is not a part rayq rendered: it has no `rayq.part` attribute",
                 path.display()
             )));
         };

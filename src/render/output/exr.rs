@@ -1,8 +1,10 @@
 //! OpenEXR files of a frame or of a part of one, written and read block by block.
 //!
 //! The data window is the part and the display window the whole frame (as pbrt-v4 writes its
-//! crops); three attributes say what the pixels were rendered from, so that `rayq merge` can
-//! refuse parts that do not belong together. Channels are R, G, B as 32-bit floats in
+//! crops); one attribute says what the pixels were rendered from, so that `rayq merge` can
+//! refuse parts that do not belong together. One, because the exr crate keeps custom
+//! attributes in a hash map and writes them in its per-process order: with several, the same
+//! image would not be the same file twice. Channels are R, G, B as 32-bit floats in
 //! scanline blocks of one line, RLE-compressed (lossless), in increasing line order.
 
 use std::fs::File;
@@ -24,12 +26,30 @@ use super::encode::each_band;
 use super::{BandSource, ImageHeader, OutputError, PartTag};
 use crate::render::region::Region;
 
-/// The attribute holding the scene's fingerprint.
-pub const SCENE_ATTRIBUTE: &str = "rayq.scene";
-/// The attribute holding the rayq version.
-pub const VERSION_ATTRIBUTE: &str = "rayq.version";
-/// The attribute holding the samples per pixel.
-pub const SAMPLES_ATTRIBUTE: &str = "rayq.samples";
+/// The attribute saying what a part was rendered from: `scene=HEX version=V samples=N`.
+pub const PART_ATTRIBUTE: &str = "rayq.part";
+
+impl PartTag {
+    /// The attribute's text.
+    fn to_text(&self) -> String {
+        format!(
+            "scene={} version={} samples={}",
+            self.scene, self.version, self.samples
+        )
+    }
+
+    /// The tag an attribute's text gives, if it is one [`PartTag::to_text`] wrote.
+    fn from_text(text: &str) -> Option<PartTag> {
+        let mut fields = text.split(' ');
+        let mut field = |name: &str| fields.next()?.strip_prefix(name)?.strip_prefix('=');
+        let tag = PartTag {
+            scene: field("scene")?.to_owned(),
+            version: field("version")?.to_owned(),
+            samples: field("samples")?.parse().ok()?,
+        };
+        fields.next().is_none().then_some(tag)
+    }
+}
 
 /// Channels in the file's order (alphabetical, as OpenEXR stores them).
 const CHANNELS: [&str; 3] = ["B", "G", "R"];
@@ -57,18 +77,9 @@ fn exr_header(header: &ImageHeader) -> Header {
     .with_position(Vec2(w.x0 as i32, w.y0 as i32));
     h.own_attributes.layer_name = None;
     if let Some(tag) = &header.tag {
-        let other = &mut h.own_attributes.other;
-        other.insert(
-            Text::from(SCENE_ATTRIBUTE),
-            AttributeValue::Text(Text::from(tag.scene.as_str())),
-        );
-        other.insert(
-            Text::from(VERSION_ATTRIBUTE),
-            AttributeValue::Text(Text::from(tag.version.as_str())),
-        );
-        other.insert(
-            Text::from(SAMPLES_ATTRIBUTE),
-            AttributeValue::I32(tag.samples.min(i32::MAX as u32) as i32),
+        h.own_attributes.other.insert(
+            Text::from(PART_ATTRIBUTE),
+            AttributeValue::Text(Text::from(tag.to_text().as_str())),
         );
     }
     h
@@ -317,20 +328,8 @@ fn image_header(path: &Path, meta: &MetaData) -> Result<ImageHeader, OutputError
             "its data window {window} is not inside its display window {frame}"
         )));
     }
-    let text = |name: &str| match h.own_attributes.other.get(&Text::from(name)) {
-        Some(AttributeValue::Text(t)) => Some(t.to_string()),
-        _ => None,
-    };
-    let samples = match h.own_attributes.other.get(&Text::from(SAMPLES_ATTRIBUTE)) {
-        Some(AttributeValue::I32(n)) => u32::try_from(*n).ok(),
-        _ => None,
-    };
-    let tag = match (text(SCENE_ATTRIBUTE), text(VERSION_ATTRIBUTE), samples) {
-        (Some(scene), Some(version), Some(samples)) => Some(PartTag {
-            scene,
-            version,
-            samples,
-        }),
+    let tag = match h.own_attributes.other.get(&Text::from(PART_ATTRIBUTE)) {
+        Some(AttributeValue::Text(t)) => PartTag::from_text(&t.to_string()),
         _ => None,
     };
     Ok(ImageHeader {
