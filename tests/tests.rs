@@ -17,5 +17,6 @@ mod refit;
 mod render;
 mod robust;
 mod scenes;
+mod shadows;
 #[cfg(feature = "viewer")]
 mod viewer;

@@ -76,6 +76,8 @@ struct LightRay {
     /// `w · att · spot · (diffuse + specular)`, evaluated at the hit.
     contribution: Vec3,
     pixel: u32,
+    /// The light's index, for its shadow cache.
+    light: u32,
 }
 
 /// One eye ray to feed: a sample of a frame pixel, and the slot of the tile's sums it adds to
@@ -211,6 +213,9 @@ struct Worker<'a> {
     /// Whether the tile is sampled adaptively (its pixels are then in `adaptive`).
     adaptive_tile: bool,
     stack: TraversalStack,
+    /// Per light, the opaque sphere that last blocked a ray toward it (or `NO_OBJECT`):
+    /// see [`PreparedScene::transmittance_with`]. Bounded by the light limit.
+    blockers: Vec<u32>,
     stats: RayStats,
     /// Rays traced but not yet added to the shared count.
     unreported: u64,
@@ -242,6 +247,7 @@ impl<'a> Worker<'a> {
             adaptive: AdaptiveTile::default(),
             adaptive_tile: false,
             stack: TraversalStack::default(),
+            blockers: vec![NO_OBJECT; scene.lights.len()],
             stats: RayStats::default(),
             unreported: 0,
             since_progress: 0,
@@ -544,7 +550,7 @@ impl<'a> Worker<'a> {
         let mut immediate = m.emission + scene.ambient * m.ambient;
         let w_max = ray.w.max_element();
         let specular = m.specular != Vec3::ZERO;
-        for light in &scene.lights {
+        for (index, light) in scene.lights.iter().enumerate() {
             let ls = light.sample(sp.p);
             // Lights have no ambient part unless the scene gives one (OpenGL's default).
             if light.has_ambient {
@@ -581,6 +587,7 @@ impl<'a> Worker<'a> {
                 leaving,
                 contribution,
                 pixel: ray.pixel,
+                light: index as u32,
             });
         }
         self.sums.add(ray.pixel, ray.w * immediate);
@@ -637,11 +644,21 @@ impl<'a> Worker<'a> {
     fn drain_lights(&mut self) {
         let scene = self.scene;
         let (stack, sums, stats) = (&mut self.stack, &mut self.sums, &mut self.stats);
+        let blockers = &mut self.blockers;
         let mut traced = 0u64;
         // In place, in queue order: each ray is read where it lies rather than moved out first.
         self.lights.drain_each(|ray| {
             traced += 1;
-            match scene.transmittance_with(ray.o, ray.d, ray.t_max, ray.w_max, ray.leaving, stack) {
+            let blocker = &mut blockers[ray.light as usize];
+            match scene.transmittance_with(
+                ray.o,
+                ray.d,
+                ray.t_max,
+                ray.w_max,
+                ray.leaving,
+                stack,
+                blocker,
+            ) {
                 Shadow::Clear(t) => sums.add(ray.pixel, t * ray.contribution),
                 Shadow::Blocked => stats.blocked += 1,
             }

@@ -501,6 +501,7 @@ impl PreparedScene {
     /// transmission by its transparency once; an opaque object, or `T · w_max < cutoff` after a
     /// crossing, blocks it.
     pub fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32, w_max: f32) -> Shadow {
+        let mut no_blocker = NO_OBJECT;
         self.transmittance_with(
             o,
             d,
@@ -508,12 +509,20 @@ impl PreparedScene {
             w_max,
             NO_OBJECT,
             &mut TraversalStack::default(),
+            &mut no_blocker,
         )
     }
 
     /// [`PreparedScene::transmittance`] with a caller-kept traversal stack, not testing the
     /// object `leaving` (or [`NO_OBJECT`]): one the ray leaves on the side it cannot cross back
     /// through, which the caller knows from convexity (a plane, or a sphere left outwards).
+    ///
+    /// `blocker` is a shadow cache (Haines and Greenberg 1986, "The Light Buffer"; POV-Ray's
+    /// per-light "last object blocked" test): an opaque sphere that blocked an earlier ray
+    /// toward the same light, tested first, since neighbouring rays tend to meet the same
+    /// blocker. It changes no result: an opaque crossing blocks the ray whichever is found first,
+    /// and the walk finds every crossing. The walk leaves its opaque blocker there; a miss clears it.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn transmittance_with(
         &self,
@@ -523,11 +532,22 @@ impl PreparedScene {
         w_max: f32,
         leaving: u32,
         stack: &mut TraversalStack,
+        blocker: &mut u32,
     ) -> Shadow {
         if !finite_ray(o, d) {
             return Shadow::Clear(1.0);
         }
         let limit = f64::from(t_max);
+        let cached = *blocker as usize;
+        if cached < self.spheres.len() && *blocker != leaving {
+            let (c, r) = self.spheres.center_radius(cached);
+            if sphere::crosses(o.as_dvec3(), d.as_dvec3(), c, r, limit) {
+                return Shadow::Blocked;
+            }
+            // A miss ends the run of rays it blocked: the next rays do not pay for the test
+            // until another opaque blocker is found.
+            *blocker = NO_OBJECT;
+        }
         // The ray goes to f64 at each exact test rather than up front, as most light rays meet
         // none (the compiler still hoists part of it).
         let mut t = 1.0f32;
@@ -569,11 +589,15 @@ impl PreparedScene {
                         continue;
                     }
                     let (c, r) = s.center_radius(i);
-                    if sphere::crosses(o.as_dvec3(), d.as_dvec3(), c, r, limit)
-                        && !cross(self.materials[s.material[i] as usize].transparency)
-                    {
-                        blocked = true;
-                        return Visit::Stop;
+                    if sphere::crosses(o.as_dvec3(), d.as_dvec3(), c, r, limit) {
+                        let transparency = self.materials[s.material[i] as usize].transparency;
+                        if !cross(transparency) {
+                            if !(transparency > 0.0) {
+                                *blocker = i as u32;
+                            }
+                            blocked = true;
+                            return Visit::Stop;
+                        }
                     }
                 }
                 Visit::Continue(t_max)
