@@ -320,7 +320,8 @@ impl BinaryTree {
             node.valid |= 1 << lane;
             if child.count > 0 {
                 node.first[lane] = child.first;
-                node.count[lane] = child.count;
+                // Leaves hold at most MAX_LEAF primitives (checked beside `WideNode`).
+                node.count[lane] = child.count as u8;
             } else {
                 node.first[lane] = self.collapse(k, wide);
             }

@@ -90,7 +90,10 @@ fn round_up(x: f64) -> f32 {
 
 /// A node of the 4-wide tree: the boxes of up to four children, lane `i` holding child `i`, so
 /// that one slab test covers all four.
+///
+/// 128 bytes, aligned to a cache line: a node visit touches exactly two lines.
 #[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
 struct WideNode {
     /// Lower corners: x, y and z of the four children.
     min: [Vec4; 3],
@@ -99,10 +102,13 @@ struct WideNode {
     /// Child `i`: a wide node's index when `count[i] == 0`, else the primitives
     /// `first[i]..first[i] + count[i]`.
     first: [u32; WIDTH],
-    count: [u32; WIDTH],
+    /// At most [`MAX_LEAF`] primitives a leaf.
+    count: [u8; WIDTH],
     /// Bit `i` is set when lane `i` holds a child.
-    valid: u32,
+    valid: u8,
 }
+
+const _: () = assert!(std::mem::size_of::<WideNode>() == 128 && MAX_LEAF <= u8::MAX as usize);
 
 impl WideNode {
     const EMPTY: WideNode = WideNode {
@@ -194,7 +200,7 @@ impl BoxRay {
         let (nz, fz) = slab(2);
         let enter = nx.max(ny).max(nz).max(Vec4::ZERO);
         let exit = (fx.min(fy).min(fz) * (1.0 + 2.0 * gamma32(3))).min(Vec4::splat(t_max));
-        (enter.cmple(exit).bitmask() & node.valid, enter)
+        (enter.cmple(exit).bitmask() & u32::from(node.valid), enter)
     }
 }
 
@@ -285,7 +291,7 @@ impl Bvh {
                 mask &= mask - 1;
                 let entry = Pending {
                     first: node.first[lane],
-                    count: node.count[lane],
+                    count: u32::from(node.count[lane]),
                     enter: enter[lane & 3],
                 };
                 let mut at = sp;
