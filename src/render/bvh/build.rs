@@ -49,14 +49,16 @@ impl Bvh {
             let mut bins: Vec<u8> = try_buffer(n, |v| v.resize(n, 0))?;
             // A binary tree over n leaves has at most 2n − 1 nodes: no push reallocates.
             let mut binary = BinaryTree(try_buffer(2 * n, |_| {})?);
+            let summary = Summary::of(&prims);
             let mut work = Work {
                 items: &mut prims,
                 scratch: &mut scratch,
                 bins: &mut bins,
                 offset: 0,
                 depth: 0,
+                home: true,
             };
-            copies = binary.build_node(&key, &mut work)?;
+            copies = binary.build_node(&key, &mut work, summary)?;
             drop(scratch);
             let ids: Vec<u32> = try_buffer(n, |v| v.extend(prims.iter().map(|p| p.id)))?;
             drop(prims);
@@ -105,6 +107,9 @@ struct Work<'a> {
     /// Where `items` starts in the whole order.
     offset: usize,
     depth: u32,
+    /// Whether `items` lies in the primitives' own buffer (a partition writes into the other
+    /// buffer, which then holds the items: no copy back).
+    home: bool,
 }
 
 impl Work<'_> {
@@ -121,6 +126,7 @@ impl Work<'_> {
                 bins: lb,
                 offset: self.offset,
                 depth,
+                home: self.home,
             },
             Work {
                 items: ri,
@@ -128,8 +134,61 @@ impl Work<'_> {
                 bins: rb,
                 offset: self.offset + mid,
                 depth,
+                home: self.home,
             },
         )
+    }
+
+    /// Keeps only the first `n` items (and as much of the buffers).
+    fn truncate(&mut self, n: usize) {
+        self.items = &mut std::mem::take(&mut self.items)[..n];
+        self.scratch = &mut std::mem::take(&mut self.scratch)[..n];
+        self.bins = &mut std::mem::take(&mut self.bins)[..n];
+    }
+
+    /// Ends the node as a leaf: its items go back to the primitives' own buffer, where the
+    /// order is read from.
+    fn leaf(&mut self) {
+        if !self.home {
+            self.scratch.copy_from_slice(self.items);
+        }
+    }
+}
+
+/// A node's box and its centroids' bounds.
+#[derive(Clone, Copy, Debug)]
+struct Summary {
+    bounds: Aabb,
+    cmin: DVec3,
+    cmax: DVec3,
+}
+
+impl Summary {
+    const EMPTY: Summary = Summary {
+        bounds: Aabb::EMPTY,
+        cmin: DVec3::splat(f64::INFINITY),
+        cmax: DVec3::splat(f64::NEG_INFINITY),
+    };
+
+    fn add(&mut self, p: &Prim) {
+        self.bounds = self.bounds.union(p.bounds);
+        let c = p.centroid();
+        self.cmin = self.cmin.min(c);
+        self.cmax = self.cmax.max(c);
+    }
+
+    fn union(self, o: Summary) -> Summary {
+        Summary {
+            bounds: self.bounds.union(o.bounds),
+            cmin: self.cmin.min(o.cmin),
+            cmax: self.cmax.max(o.cmax),
+        }
+    }
+
+    fn of(items: &[Prim]) -> Summary {
+        let mut s = Summary::EMPTY;
+        items.iter().for_each(|p| s.add(p));
+        s
     }
 }
 
@@ -147,23 +206,14 @@ struct BinaryTree(Vec<BinaryNode>);
 impl BinaryTree {
     /// Builds the node for `work.items` and its subtree, appended depth-first; returns how
     /// many primitives it left out as copies.
+    /// `summary` is `work.items`' box and centroid bounds, which the parent's split knows.
     fn build_node<K: Ord>(
         &mut self,
         key: &(impl Fn(u32) -> K + Sync),
         work: &mut Work<'_>,
+        summary: Summary,
     ) -> Result<u64, OutOfMemory> {
-        // The node's box and its centroids' bounds, in one pass.
-        let (mut bounds, mut cmin, mut cmax) = (
-            Aabb::EMPTY,
-            DVec3::splat(f64::INFINITY),
-            DVec3::splat(f64::NEG_INFINITY),
-        );
-        for p in work.items.iter() {
-            bounds = bounds.union(p.bounds);
-            let c = p.centroid();
-            cmin = cmin.min(c);
-            cmax = cmax.max(c);
-        }
+        let Summary { bounds, cmin, cmax } = summary;
         let index = self.0.len();
         self.0.push(BinaryNode {
             bounds,
@@ -171,6 +221,7 @@ impl BinaryTree {
             count: work.items.len() as u32,
         });
         if work.items.len() <= MAX_LEAF {
+            work.leaf();
             return Ok(0);
         }
         // Centroid bounds pick the axis.
@@ -186,8 +237,7 @@ impl BinaryTree {
         if !(extent[axis] > 0.0) {
             let kept = keep_first_copies(work.items, key);
             copies = (work.items.len() - kept) as u64;
-            let whole = std::mem::take(&mut work.items);
-            work.items = &mut whole[..kept];
+            work.truncate(kept);
             self.0[index].count = kept as u32;
             // The box of what is kept: a copy left out may have had a larger one.
             self.0[index].bounds = work
@@ -195,6 +245,7 @@ impl BinaryTree {
                 .iter()
                 .fold(Aabb::EMPTY, |b, p| b.union(p.bounds));
             if kept <= MAX_LEAF {
+                work.leaf();
                 return Ok(copies);
             }
         }
@@ -205,9 +256,12 @@ impl BinaryTree {
         } else {
             sah_split(work, axis, cmin[axis], extent[axis], bounds)
         };
-        let mid = match sah {
-            Some(mid) => mid,
-            None if work.items.len() <= MAX_LEAF => return Ok(copies),
+        let (mid, left_summary, right_summary) = match sah {
+            Some(split) => split,
+            None if work.items.len() <= MAX_LEAF => {
+                work.leaf();
+                return Ok(copies);
+            }
             None => {
                 // Object median: sort along the axis, ties by index, so it is deterministic
                 // (and the order total, so the unstable sort, which needs no buffer, serves).
@@ -216,7 +270,9 @@ impl BinaryTree {
                         .total_cmp(&b.centroid()[axis])
                         .then(a.id.cmp(&b.id))
                 });
-                work.items.len() / 2
+                let mid = work.items.len() / 2;
+                let (l, r) = work.items.split_at(mid);
+                (mid, Summary::of(l), Summary::of(r))
             }
         };
         let parallel = work.items.len() >= PARALLEL_ITEMS && work.depth < PARALLEL_DEPTH;
@@ -225,10 +281,10 @@ impl BinaryTree {
             // The right half into a tree of its own, appended after the left half: the same
             // depth-first array as building one after the other.
             let (l, r) = rayon::join(
-                || self.build_node(key, &mut left),
+                || self.build_node(key, &mut left, left_summary),
                 || {
                     let mut tree = BinaryTree(try_buffer(2 * right.items.len(), |_| {})?);
-                    let copies = tree.build_node(key, &mut right)?;
+                    let copies = tree.build_node(key, &mut right, right_summary)?;
                     Ok::<_, OutOfMemory>((tree, copies))
                 },
             );
@@ -243,9 +299,9 @@ impl BinaryTree {
             }));
             second
         } else {
-            copies += self.build_node(key, &mut left)?;
+            copies += self.build_node(key, &mut left, left_summary)?;
             let second = self.0.len();
-            copies += self.build_node(key, &mut right)?;
+            copies += self.build_node(key, &mut right, right_summary)?;
             second
         };
         // The children's union rather than the box of every item: copies left out below
@@ -367,15 +423,35 @@ fn sah_split(
     cmin: f64,
     extent: f64,
     bounds: Aabb,
-) -> Option<usize> {
+) -> Option<(usize, Summary, Summary)> {
     let mut counts = [0usize; BINS];
-    let mut bin_boxes = [Aabb::EMPTY; BINS];
-    for (p, bin) in work.items.iter().zip(work.bins.iter_mut()) {
-        let b = (((p.centroid()[axis] - cmin) / extent * BINS as f64) as usize).min(BINS - 1);
-        *bin = b as u8;
-        counts[b] += 1;
-        bin_boxes[b] = bin_boxes[b].union(p.bounds);
+    // Each bin's box and centroid bounds: the children's summaries are unions of them.
+    // Two sets, for even and odd items, merged after: consecutive primitives often fall in
+    // one bin, and a single set would chain each update on the one before through memory.
+    let mut sets = [[Summary::EMPTY; BINS]; 2];
+    let bin_of =
+        |p: &Prim| (((p.centroid()[axis] - cmin) / extent * BINS as f64) as usize).min(BINS - 1);
+    let pairs = work
+        .items
+        .chunks_exact(2)
+        .zip(work.bins.chunks_exact_mut(2));
+    for (p, bin) in pairs {
+        let (b0, b1) = (bin_of(&p[0]), bin_of(&p[1]));
+        (bin[0], bin[1]) = (b0 as u8, b1 as u8);
+        counts[b0] += 1;
+        counts[b1] += 1;
+        sets[0][b0].add(&p[0]);
+        sets[1][b1].add(&p[1]);
     }
+    if work.items.len() % 2 == 1 {
+        let last = work.items.len() - 1;
+        let b = bin_of(&work.items[last]);
+        work.bins[last] = b as u8;
+        counts[b] += 1;
+        sets[0][b].add(&work.items[last]);
+    }
+    let bin_summaries: [Summary; BINS] = std::array::from_fn(|b| sets[0][b].union(sets[1][b]));
+    let bin_boxes = bin_summaries.map(|s| s.bounds);
     // Cost of splitting after each bin, from prefix and suffix sweeps.
     let mut best = (f64::INFINITY, 0usize);
     let mut right_area = [0.0; BINS];
@@ -405,20 +481,27 @@ fn sah_split(
     if !(best.0 < f64::INFINITY) || (items <= MAX_LEAF && !(split_cost < groups(items))) {
         return None;
     }
-    // Bins 0..=best go left, the rest right, each in its order.
+    // Bins 0..=best go left, the rest right, each in its order, into the other buffer, which
+    // then holds the items.
     let mid: usize = counts[..=best.1].iter().sum();
     let (mut l, mut r) = (0, mid);
     for (p, &bin) in work.items.iter().zip(work.bins.iter()) {
-        if usize::from(bin) <= best.1 {
-            work.scratch[l] = *p;
-            l += 1;
-        } else {
-            work.scratch[r] = *p;
-            r += 1;
-        }
+        // Without a branch: which side a primitive goes to is a coin toss to the predictor.
+        let left = usize::from(usize::from(bin) <= best.1);
+        let at = if left == 1 { l } else { r };
+        work.scratch[at] = *p;
+        l += left;
+        r += 1 - left;
     }
-    work.items.copy_from_slice(&work.scratch[..items]);
-    Some(mid)
+    std::mem::swap(&mut work.items, &mut work.scratch);
+    work.home = !work.home;
+    let left = bin_summaries[..=best.1]
+        .iter()
+        .fold(Summary::EMPTY, |a, &b| a.union(b));
+    let right = bin_summaries[best.1 + 1..]
+        .iter()
+        .fold(Summary::EMPTY, |a, &b| a.union(b));
+    Some((mid, left, right))
 }
 
 #[cfg(test)]
