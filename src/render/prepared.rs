@@ -6,6 +6,7 @@
 //! and after the translation |x| is the distance from the eye, not from the world origin.
 
 use glam::{DVec3, Vec3, Vec3A, Vec4};
+use rayon::prelude::*;
 
 use super::bvh::{Aabb, BoxRay, Bvh, GROUP, HOLE, TraversalStack, Visit};
 use super::camera::PinholeCamera;
@@ -232,10 +233,10 @@ impl PreparedScene {
             0.5 * lo + 0.5 * hi
         };
         let boxes: Vec<Aabb> = try_buffer(scene.spheres.len(), |v| {
-            v.extend(
+            v.par_extend(
                 scene
                     .spheres
-                    .iter()
+                    .par_iter()
                     .map(|sp| Aabb::of_sphere((sp.center - origin).as_vec3(), sp.radius as f32)),
             )
         })?;
@@ -270,17 +271,23 @@ impl PreparedScene {
             material: try_buffer(bvh.order.len(), |_| {})?,
             ..Spheres::default()
         };
-        for &i in &bvh.order {
-            let (c, r, m) = if i == HOLE {
-                (Vec3::ZERO, 0.0, default_material)
+        // A gather in BVH order, so a miss in the cache a slot: on all threads (each slot is
+        // its own, so the result is the same for any count; the capacity is reserved).
+        let slot = |i: u32| {
+            if i == HOLE {
+                ([0.0; 4], default_material)
             } else {
                 let sp = &scene.spheres[i as usize];
                 let c = (sp.center - eye).as_vec3();
-                (c, sp.radius as f32, material(sp.material))
-            };
-            spheres.data.push([c.x, c.y, c.z, r]);
-            spheres.material.push(m);
-        }
+                ([c.x, c.y, c.z, sp.radius as f32], material(sp.material))
+            }
+        };
+        spheres
+            .data
+            .par_extend(bvh.order.par_iter().map(|&i| slot(i).0));
+        spheres
+            .material
+            .par_extend(bvh.order.par_iter().map(|&i| slot(i).1));
         bvh.refit(|slot| {
             let [x, y, z, r] = spheres.data[slot];
             Aabb::of_sphere(Vec3::new(x, y, z), r)
@@ -289,7 +296,7 @@ impl PreparedScene {
         spheres.groups = try_buffer(groups, |_| {})?;
         spheres
             .groups
-            .extend(spheres.data.chunks_exact(GROUP).map(|g| {
+            .par_extend(spheres.data.par_chunks_exact(GROUP).map(|g| {
                 let lane = |k: usize| Vec4::new(g[0][k], g[1][k], g[2][k], g[3][k]);
                 let r = lane(3);
                 SphereGroup {
