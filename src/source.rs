@@ -159,6 +159,10 @@ pub struct Source {
     /// The text with every lone CR replaced by LF, if it has one: miette draws lines at LF and
     /// CRLF only, so this is what it is shown.
     display: OnceLock<Option<String>>,
+    /// Where the text does not end in a line break: its last lines (from this byte) with one
+    /// added, built on first use. miette draws a label only on a line it can see the end of, so
+    /// a problem at the very end ("found the end of the file") is drawn from this copy.
+    ending: OnceLock<(usize, String)>,
 }
 
 /// How much of an input of unknown length is read at a time.
@@ -189,6 +193,7 @@ impl Source {
             text: text.into(),
             checkpoints: OnceLock::new(),
             display: OnceLock::new(),
+            ending: OnceLock::new(),
         }
     }
 
@@ -364,6 +369,10 @@ pub fn floor_char_boundary(text: &str, mut offset: usize) -> usize {
 /// Longest run of source text printed around one label; longer lines (minified files, binary
 /// garbage) are cut to a piece of the line around the label.
 const MAX_WINDOW: usize = 4096;
+
+/// Lines kept before the end of a text without a final line break, for drawing a label there
+/// (miette asks for one or two lines of context).
+const ENDING_LINES: usize = 4;
 /// How much of a long line is shown before the label.
 const CLIP_BEFORE: usize = 60;
 /// Longest label underline on a long line.
@@ -406,6 +415,33 @@ impl SourceCode for Source {
                 break;
             }
             window_start = line_start(bytes, window_start - 1);
+        }
+        if start == bytes.len() && !bytes.is_empty() && bytes.last() != Some(&b'\n') {
+            let (from, ending) = self.ending.get_or_init(|| {
+                let mut from = line_start(bytes, bytes.len());
+                if bytes.len() - from > MAX_WINDOW {
+                    // A long last line is drawn clipped, below, never copied.
+                    return (usize::MAX, String::new());
+                }
+                for _ in 0..ENDING_LINES {
+                    if from == 0 || bytes.len() - from > MAX_WINDOW {
+                        break;
+                    }
+                    from = line_start(bytes, from - 1);
+                }
+                (from, format!("{}\n", &text[from..]))
+            });
+            if window_start >= *from {
+                let shown = &ending.as_bytes()[window_start - from..];
+                return Ok(Box::new(MietteSpanContents::new_named(
+                    self.name.clone(),
+                    shown,
+                    SourceSpan::new(window_start.into(), shown.len()),
+                    self.line_index(window_start),
+                    0,
+                    count_line_ends(shown, 0, shown.len()).max(1),
+                )));
+            }
         }
         let mut window_end = end;
         for _ in 0..=context_lines_after {
@@ -537,5 +573,31 @@ mod tests {
     fn invalid_utf8_is_replaced() {
         let src = Source::from_bytes("t", vec![b'a', 0xff, b'b']).unwrap();
         assert_eq!(src.text(), "a\u{FFFD}b");
+    }
+
+    /// A label at the very end of a text without a final line break is drawn (from the copy of
+    /// its last lines); after a long last line, it is drawn from the clipped line, not copied.
+    #[test]
+    fn a_label_at_the_end_is_drawn_without_a_final_line_break() {
+        use crate::diag::{Code, Diag, Style, render_human};
+        let draw = |text: &str| {
+            let src = Source::new("t", text);
+            let diag = Diag::error(Code::UnexpectedEof, "the end")
+                .with_label(Span::at(text.len()), "here");
+            let out = render_human(&diag, &src, Style::Plain);
+            (
+                out,
+                src.ending.get().map(|(from, copy)| (*from, copy.len())),
+            )
+        };
+        for text in ["a\nb\nlight point", "light point", "x\r\ny"] {
+            let (out, ending) = draw(text);
+            assert!(out.contains("╰── here"), "{text:?}: {out}");
+            assert!(ending.is_some_and(|(_, len)| len <= text.len() + 1));
+        }
+        let long = format!("a\n{}", "x".repeat(3 * MAX_WINDOW));
+        let (out, ending) = draw(&long);
+        assert!(out.contains("the end"), "{out}");
+        assert_eq!(ending, Some((usize::MAX, 0)), "nothing copied");
     }
 }
