@@ -1,7 +1,25 @@
 //! NFF input: the SPD sphereflake (balls, size 4) reads, renders, and traces the rays the SPD
 //! publishes for it.
 
+use std::path::Path;
 use std::process::Command;
+
+/// Runs rayq in the package's directory; its exit code and standard error.
+fn rayq(args: &[&str]) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_rayq"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
 
 const BALLS4: &str = include_str!("../assets/spd/balls4.nff");
 
@@ -43,21 +61,7 @@ fn render_reads_nff_by_its_extension_and_says_where_it_is_wrong() {
     )
     .unwrap();
     let out = dir.path().join("one.png");
-    let run = |file: &std::path::Path| {
-        let o = Command::new(env!("CARGO_BIN_EXE_rayq"))
-            .args([
-                "render",
-                file.to_str().unwrap(),
-                "-o",
-                out.to_str().unwrap(),
-            ])
-            .output()
-            .unwrap();
-        (
-            o.status.code(),
-            String::from_utf8_lossy(&o.stderr).into_owned(),
-        )
-    };
+    let run = |file: &Path| rayq(&["render", s(file), "-o", s(&out)]);
     let (code, err) = run(&good);
     assert_eq!(code, Some(0), "{err}");
     assert!(
@@ -94,20 +98,12 @@ fn render_reads_nff_by_its_extension_and_says_where_it_is_wrong() {
 fn import_writes_a_scene_file_that_renders_the_same() {
     let dir = tempfile::tempdir().unwrap();
     let scene_file = dir.path().join("balls4.scene");
-    let out = Command::new(env!("CARGO_BIN_EXE_rayq"))
-        .args([
-            "import",
-            "assets/spd/balls4.nff",
-            "-o",
-            scene_file.to_str().unwrap(),
-        ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{err}");
+    let (code, err) = rayq(&["import", "assets/spd/balls4.nff", "-o", s(&scene_file)]);
+    assert_eq!(code, Some(0), "{err}");
+    // The polygon-as-plane warning, once, where the polygon is.
+    assert_eq!(err.matches("the polygon of 4 vertices").count(), 1, "{err}");
     assert!(
-        err.contains("balls4.nff:13: the polygon of 4 vertices"),
+        err.contains("rayq::nff::polygon_as_plane") && err.contains("balls4.nff:13:1]"),
         "{err}"
     );
     let text = std::fs::read_to_string(&scene_file).unwrap();
@@ -119,9 +115,9 @@ fn import_writes_a_scene_file_that_renders_the_same() {
     let mut imported = compiled.scene.unwrap();
     let mut direct = rayq::nff::read(BALLS4).unwrap().scene;
     assert_eq!(imported.fingerprint(), direct.fingerprint());
-    for s in [&mut imported, &mut direct] {
-        s.settings.width = 64;
-        s.settings.height = 64;
+    for scene in [&mut imported, &mut direct] {
+        scene.settings.width = 64;
+        scene.settings.height = 64;
     }
     let options = rayq::render::RenderOptions::default();
     let a = rayq::render::render_image(&imported, &options).unwrap();
@@ -136,16 +132,8 @@ fn import_writes_a_scene_file_that_renders_the_same() {
     let bad = dir.path().join("bad.nff");
     std::fs::write(&bad, "pp 3\n").unwrap();
     let target = dir.path().join("bad.scene");
-    let out = Command::new(env!("CARGO_BIN_EXE_rayq"))
-        .args([
-            "import",
-            bad.to_str().unwrap(),
-            "-o",
-            target.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
+    let (code, err) = rayq(&["import", s(&bad), "-o", s(&target)]);
+    assert_eq!(code, Some(1), "{err}");
     assert!(!target.exists());
 }
 

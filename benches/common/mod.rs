@@ -184,31 +184,25 @@ pub fn g6(x: f64) -> String {
 /// lights, floor and surfaces; `assets/spd/balls4.nff` is size 4).
 #[allow(dead_code)]
 pub fn sphereflake_nff(size: u32) -> String {
-    let mut out = String::from(SPD_BALLS_NFF_HEAD);
-    for (c, r) in sphereflake(size) {
-        out.push_str(&format!(
-            "s {} {} {} {}\n",
-            g6(c[0]),
-            g6(c[1]),
-            g6(c[2]),
-            g6(r)
-        ));
-    }
-    out
+    sphereflake_text(size, SPD_BALLS_NFF_HEAD, |[x, y, z, r]| {
+        format!("s {x} {y} {z} {r}\n")
+    })
 }
 
 /// The same scene in POV-Ray 3's language, as the SPD's `balls -r 1` writes it.
 #[allow(dead_code)]
 pub fn sphereflake_pov(size: u32) -> String {
-    let mut out = String::from(SPD_BALLS_POV_HEAD);
+    sphereflake_text(size, SPD_BALLS_POV_HEAD, |[x, y, z, r]| {
+        format!("sphere {{ <{x}, {y}, {z}>, {r}  texture {{ txt002 }} }}\n\n")
+    })
+}
+
+/// `head`, then one line per sphere from its centre and radius printed as the SPD prints them.
+#[allow(dead_code)]
+fn sphereflake_text(size: u32, head: &str, sphere: impl Fn([String; 4]) -> String) -> String {
+    let mut out = String::from(head);
     for (c, r) in sphereflake(size) {
-        out.push_str(&format!(
-            "sphere {{ <{}, {}, {}>, {}  texture {{ txt002 }} }}\n\n",
-            g6(c[0]),
-            g6(c[1]),
-            g6(c[2]),
-            g6(r)
-        ));
+        out.push_str(&sphere([g6(c[0]), g6(c[1]), g6(c[2]), g6(r)]));
     }
     out
 }

@@ -35,14 +35,8 @@ pub(super) fn run(args: &ImportArgs, io: &mut Io<'_>) -> u8 {
         "// Imported by `rayq import` from {}, as docs/language.md (\"NFF input\") maps NFF.\n",
         source.name()
     );
+    // The warnings are printed by `read_nff`; the file keeps them as comments.
     for w in &nff.warnings {
-        let _ = writeln!(
-            io.stderr,
-            "warning: {}:{}: {}",
-            source.name(),
-            w.line,
-            w.message
-        );
         text.push_str(&format!("// Line {}: {}.\n", w.line, w.message));
     }
     text.push('\n');
