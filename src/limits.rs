@@ -16,6 +16,13 @@ pub const MAX_ITERATIONS: u64 = MAX_OBJECTS;
 /// square lengths, and the square of 1e18 still leaves f32 (up to 3.4e38) a hundredfold margin.
 pub const MAX_COORDINATE: f64 = 1e18;
 
+/// The default limit on evaluation steps (each item and each expression evaluated, loops
+/// included); `--max-steps` raises it. [`MAX_ITERATIONS`] bounds how often a loop body runs but
+/// not what it does each time: a 50 KB body of `let`s run ten million times would check for
+/// hours. At roughly 50 ns a step this keeps checking within seconds, and it is several times
+/// what ten million spheres written in a loop need.
+pub const MAX_STEPS: u64 = 150_000_000;
+
 /// Most lights in a scene (every light is shaded at every hit, so a scene with more would not
 /// render in any useful time); `--max-lights` raises it.
 pub const MAX_LIGHTS: u64 = 100_000;

@@ -75,6 +75,17 @@ fn expectations(text: &str) -> Vec<(String, usize, usize)> {
         .collect()
 }
 
+/// The default options, but for a `// max-steps: N` line at the top: a file can reach the step
+/// limit without taking seconds to check.
+fn options_of(text: &str) -> CompileOptions {
+    let mut options = CompileOptions::default();
+    let header = text.lines().take_while(|l| l.starts_with("//"));
+    for steps in header.filter_map(|l| l.strip_prefix("// max-steps: ")) {
+        options.limits.max_steps = steps.trim().parse().expect("a number of steps");
+    }
+    options
+}
+
 #[test]
 fn malformed_files_give_their_diagnostics() {
     let files = files_in("tests/malformed", "scene");
@@ -88,7 +99,7 @@ fn malformed_files_give_their_diagnostics() {
             "{}: no `// expect:` line",
             path.display()
         );
-        let compiled = compile(&source, &CompileOptions::default());
+        let compiled = compile(&source, &options_of(source.text()));
         let diags: Vec<_> = compiled.diagnostics.iter().collect();
         for (code, line, col) in &expected {
             let found = diags.iter().any(|d| {

@@ -226,6 +226,34 @@ fn huge_loops_are_refused_without_running() {
     );
 }
 
+/// Every item and every expression evaluated is a step, so a loop's cost is bounded however much
+/// its body does: counted by hand, `for` 1 + its bounds 2 + ten iterations × (`let` 1 + `i + 1`
+/// 3) = 43 steps.
+#[test]
+fn checking_stops_at_the_step_limit() {
+    let text = "for i in 0..10 { let _a = i + 1; }";
+    let codes = |max_steps| {
+        let mut options = CompileOptions::default();
+        options.limits.max_steps = max_steps;
+        let compiled = compile(&Source::new("s.scene", text.to_string()), &options);
+        compiled
+            .diagnostics
+            .iter()
+            .map(|d| d.code)
+            .collect::<Vec<_>>()
+    };
+    use rayq::diag::Code;
+    assert!(!codes(43).contains(&Code::TooManySteps));
+    assert_eq!(codes(42), [Code::TooManySteps]);
+    // Reaching it mid-body is not a reason to call the body's variables unused.
+    let chain = "let a = 1;\nfor i in 0..1000 { let b = a + i; let _c = b; }";
+    let mut options = CompileOptions::default();
+    options.limits.max_steps = 100;
+    let compiled = compile(&Source::new("c.scene", chain.to_string()), &options);
+    let codes: Vec<_> = compiled.diagnostics.iter().map(|d| d.code).collect();
+    assert_eq!(codes, [Code::TooManySteps]);
+}
+
 /// A loop body that failed once is not run again: its error is reported once, with the
 /// iteration that failed, and the other ten million iterations cost nothing.
 #[test]

@@ -451,6 +451,13 @@ pub enum CheckError {
         /// The limit.
         limit: u64,
     },
+    /// The item or expression at which checking ran out of evaluation steps.
+    StepsOverLimit {
+        /// Where the limit was reached.
+        span: Span,
+        /// The limit.
+        limit: u64,
+    },
     /// An object outside loops that passes the object limit.
     ObjectOverLimit {
         /// The object.
@@ -599,6 +606,7 @@ impl CheckError {
             CheckError::LoopOverLimit { .. }
             | CheckError::ObjectOverLimit { .. }
             | CheckError::ListOverLimit { .. } => Code::TooManyObjects,
+            CheckError::StepsOverLimit { .. } => Code::TooManySteps,
             CheckError::LightOverLimit { .. } => Code::TooManyLights,
             CheckError::PlaneOverLimit { .. } => Code::TooManyPlanes,
             CheckError::OutOfMemory { .. } => Code::OutOfMemory,
@@ -661,6 +669,7 @@ impl CheckError {
             | CheckError::PropertyNotInteger { span, .. }
             | CheckError::BoundNotInteger { span, .. }
             | CheckError::LoopOverLimit { span, .. }
+            | CheckError::StepsOverLimit { span, .. }
             | CheckError::ObjectOverLimit { span, .. }
             | CheckError::LightOverLimit { span, .. }
             | CheckError::PlaneOverLimit { span, .. }
@@ -1322,6 +1331,11 @@ impl CheckError {
                     .with_label(*span, "too many")
                     .with_help("make the range smaller, or raise the limit with `--max-objects`")
             }
+            CheckError::StepsOverLimit { span, limit } => error(format!(
+                "checking this scene takes more than {limit} evaluation steps"
+            ))
+            .with_label(*span, "the limit is reached here")
+            .with_help("make the loops smaller or simpler, or raise the limit with `--max-steps`"),
             CheckError::ObjectOverLimit { span, limit } => {
                 error(format!("the scene has more than {limit} objects"))
                     .with_label(*span, "one too many")

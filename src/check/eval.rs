@@ -135,15 +135,40 @@ pub const CONSTANTS: &[(&str, f64)] = &[("pi", std::f64::consts::PI)];
 /// An evaluated argument with its span.
 type Arg = (Value, Span);
 
-/// How many list elements and loop iterations are left, and whether a limit was hit.
+/// How many list elements, loop iterations and evaluation steps are left, and whether a limit
+/// was hit.
 #[derive(Clone, Copy, Debug)]
 pub struct Budget {
     /// Loop iterations and list elements left.
     pub iterations: u64,
     /// The limit they started from, for messages.
     pub limit: u64,
+    /// Evaluation steps left: items and expressions evaluated.
+    pub steps: u64,
+    /// The limit they started from, for messages.
+    pub step_limit: u64,
     /// Set once a limit is hit: nothing more is evaluated.
     pub exhausted: bool,
+}
+
+impl Budget {
+    /// Takes one evaluation step, or reports the step limit at `span` (once: nothing is
+    /// evaluated after it).
+    pub fn step(&mut self, span: Span, report: &mut Reporter<'_>) -> bool {
+        if self.exhausted {
+            return false;
+        }
+        if self.steps == 0 {
+            self.exhausted = true;
+            report.report(CheckError::StepsOverLimit {
+                span,
+                limit: self.step_limit,
+            });
+            return false;
+        }
+        self.steps -= 1;
+        true
+    }
 }
 
 /// Evaluates expressions against the variables in scope, reporting what goes wrong.
@@ -179,6 +204,9 @@ impl<'s> Evaluator<'_, 's> {
     /// already an error node, or used a variable whose value failed), and the caller should
     /// stay quiet about it.
     pub fn eval(&mut self, expr: &Expr<'s>) -> Option<Value> {
+        if !self.budget.step(expr.span, self.report) {
+            return None;
+        }
         match &expr.kind {
             ExprKind::Number(x) => Some(Value::Number(*x)),
             ExprKind::Bool(b) => Some(Value::Bool(*b)),
@@ -293,7 +321,10 @@ impl<'s> Evaluator<'_, 's> {
     fn operand(&mut self, expr: &Expr<'s>) -> Option<Value> {
         // The commonest operand, a vector's component, without the general match.
         if let ExprKind::Number(x) = expr.kind {
-            return Some(Value::Number(x));
+            return self
+                .budget
+                .step(expr.span, self.report)
+                .then_some(Value::Number(x));
         }
         let value = self.eval(expr)?;
         match value {

@@ -19,7 +19,7 @@ pub mod scope;
 pub mod value;
 mod warnings;
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 
 use glam::DVec3;
 
@@ -31,7 +31,7 @@ use crate::check::schema::{LIGHT_SLOTS, MaterialValue, PlaneBlock, RenderBlock, 
 use crate::check::scope::{NameInfo, Names, Scope};
 use crate::check::value::Value;
 use crate::diag::{Diagnostics, closest};
-use crate::limits::{MAX_ITERATIONS, MAX_LIGHTS, MAX_OBJECTS, MAX_PLANES};
+use crate::limits::{MAX_ITERATIONS, MAX_LIGHTS, MAX_OBJECTS, MAX_PLANES, MAX_STEPS};
 use crate::scene::{Camera, Light, RenderSettings};
 use crate::source::Span;
 use crate::syntax::ast::{Block, BlockKind, Expr, For, Ident, If, Item, ItemKind, Over};
@@ -49,6 +49,8 @@ pub struct Limits {
     pub max_lights: u64,
     /// Planes, in all.
     pub max_planes: u64,
+    /// Evaluation steps (items and expressions evaluated), in all.
+    pub max_steps: u64,
 }
 
 impl Default for Limits {
@@ -58,6 +60,7 @@ impl Default for Limits {
             max_iterations: MAX_ITERATIONS,
             max_lights: MAX_LIGHTS,
             max_planes: MAX_PLANES,
+            max_steps: MAX_STEPS,
         }
     }
 }
@@ -152,7 +155,7 @@ pub struct Checker<'s> {
     /// Unused variables, each once, in the order their scopes closed: reported at the end, as
     /// a variable offered as the fix for a misspelt name was meant and so is not unused.
     unused: Vec<(&'s str, Span)>,
-    unused_seen: HashSet<Span>,
+    unused_seen: foldhash::HashSet<Span>,
     /// Spheres and planes that repeated the one before them: how many, and the first copy.
     copies: [(u64, Option<Span>); 2],
     /// The values each binding took, by the span of its name, when asked for
@@ -185,6 +188,8 @@ impl<'s> Checker<'s> {
             budget: Budget {
                 iterations: limits.max_iterations,
                 limit: limits.max_iterations,
+                steps: limits.max_steps,
+                step_limit: limits.max_steps,
                 exhausted: false,
             },
             objects: 0,
@@ -196,7 +201,7 @@ impl<'s> Checker<'s> {
             saw_light: false,
             source_len: 0,
             unused: Vec::new(),
-            unused_seen: HashSet::new(),
+            unused_seen: foldhash::HashSet::default(),
             observed: None,
             copies: [(0, None); 2],
         }
@@ -281,6 +286,10 @@ impl<'s> Checker<'s> {
     }
 
     fn report_unused(&mut self, unused: Vec<(&'s str, Span)>) {
+        // Past a limit nothing more is evaluated, so a variable may only seem unused.
+        if self.budget.exhausted {
+            return;
+        }
         for (name, span) in unused {
             if self.unused_seen.insert(span) {
                 self.unused.push((name, span));
@@ -316,6 +325,9 @@ impl<'s> Checker<'s> {
     // ----- items -----
 
     fn item(&mut self, item: &Item<'s>, place: Place) {
+        if !self.budget.step(item.span, &mut self.report) {
+            return;
+        }
         match &item.kind {
             ItemKind::Block(block) => match block.kind {
                 BlockKind::Render => {

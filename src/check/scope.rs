@@ -102,8 +102,11 @@ impl<'s> Scope<'s> {
         is_loop: bool,
     ) -> Result<(), Span> {
         let start = self.starts.last().copied().unwrap_or(0);
-        if let Some(earlier) = self.vars[start..].iter().find(|v| v.name == name.name) {
-            return Err(earlier.span);
+        // The innermost binding of the name, through the index: a body of a thousand `let`s
+        // binds each in constant time.
+        let innermost = self.index.get(name.name).and_then(|s| s.last());
+        if let Some(&at) = innermost.filter(|&&at| at as usize >= start) {
+            return Err(self.vars[at as usize].span);
         }
         if self.ever_bound_index.insert(name.name) {
             self.ever_bound.push((name.name, name.span));

@@ -106,6 +106,10 @@ pub struct FrontArgs {
     /// Most planes a scene may have.
     #[arg(long, default_value_t = crate::limits::MAX_PLANES)]
     max_planes: u64,
+    /// Most evaluation steps (items and expressions evaluated, loops included) checking may
+    /// take.
+    #[arg(long, default_value_t = crate::limits::MAX_STEPS)]
+    max_steps: u64,
     /// Most errors (and warnings) printed.
     #[arg(long, default_value_t = crate::diag::DEFAULT_CAP)]
     max_diagnostics: usize,
@@ -118,6 +122,7 @@ impl FrontArgs {
         options.limits.max_iterations = self.max_objects;
         options.limits.max_lights = self.max_lights;
         options.limits.max_planes = self.max_planes;
+        options.limits.max_steps = self.max_steps;
         options.cap = self.max_diagnostics.max(1);
         options
     }

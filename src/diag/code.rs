@@ -103,6 +103,8 @@ codes! {
     DegenerateCamera = "rayq::check::degenerate_camera",
     /// Loops that would generate more objects or iterations than the limit.
     TooManyObjects = "rayq::check::too_many_objects",
+    /// Checking that would evaluate more items and expressions than the step limit.
+    TooManySteps = "rayq::check::too_many_steps",
     /// More lights than the light limit.
     TooManyLights = "rayq::check::too_many_lights",
     /// More planes than the plane limit.
