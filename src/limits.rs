@@ -23,6 +23,11 @@ pub const MAX_COORDINATE: f64 = 1e18;
 /// what ten million spheres written in a loop need.
 pub const MAX_STEPS: u64 = 150_000_000;
 
+/// Most distinct materials written in place (`{ … }` as an object's material), kept once each
+/// at 128 bytes: a million is 128 MB, next to ten million spheres' 480 MB when checked;
+/// `--max-materials` raises it.
+pub const MAX_MATERIALS: u64 = 1_000_000;
+
 /// Most lights in a scene (every light is shaded at every hit, so a scene with more would not
 /// render in any useful time); `--max-lights` raises it.
 pub const MAX_LIGHTS: u64 = 100_000;

@@ -75,13 +75,20 @@ fn expectations(text: &str) -> Vec<(String, usize, usize)> {
         .collect()
 }
 
-/// The default options, but for a `// max-steps: N` line at the top: a file can reach the step
-/// limit without taking seconds to check.
+/// The default options, but for `// max-steps: N` or `// max-materials: N` lines at the top: a
+/// file can reach those limits without taking seconds to check.
 fn options_of(text: &str) -> CompileOptions {
     let mut options = CompileOptions::default();
-    let header = text.lines().take_while(|l| l.starts_with("//"));
-    for steps in header.filter_map(|l| l.strip_prefix("// max-steps: ")) {
-        options.limits.max_steps = steps.trim().parse().expect("a number of steps");
+    for line in text.lines().take_while(|l| l.starts_with("//")) {
+        let Some((key, n)) = line.trim_start_matches("// ").split_once(": ") else {
+            continue;
+        };
+        let limit = match key {
+            "max-steps" => &mut options.limits.max_steps,
+            "max-materials" => &mut options.limits.max_materials,
+            _ => continue,
+        };
+        *limit = n.trim().parse().expect("a number");
     }
     options
 }

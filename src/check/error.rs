@@ -476,10 +476,19 @@ pub enum CheckError {
     OutOfMemory {
         /// The object that did not fit.
         span: Span,
-        /// Objects held when it failed.
+        /// What did not fit: "spheres", "materials written in place".
+        what: &'static str,
+        /// How many of those were held when it failed.
         count: u64,
         /// The bytes asked for.
         bytes: u64,
+    },
+    /// One distinct material written in place too many.
+    MaterialOverLimit {
+        /// The object whose material it is.
+        span: Span,
+        /// The limit.
+        limit: u64,
     },
     /// More planes than the plane limit.
     PlaneOverLimit {
@@ -610,6 +619,7 @@ impl CheckError {
             CheckError::LightOverLimit { .. } => Code::TooManyLights,
             CheckError::PlaneOverLimit { .. } => Code::TooManyPlanes,
             CheckError::OutOfMemory { .. } => Code::OutOfMemory,
+            CheckError::MaterialOverLimit { .. } => Code::TooManyMaterials,
             CheckError::UnusedMaterial { .. } => Code::UnusedMaterial,
             CheckError::UnusedVariable { .. } => Code::UnusedVariable,
             CheckError::NoLights { .. } => Code::NoLights,
@@ -674,6 +684,7 @@ impl CheckError {
             | CheckError::LightOverLimit { span, .. }
             | CheckError::PlaneOverLimit { span, .. }
             | CheckError::OutOfMemory { span, .. }
+            | CheckError::MaterialOverLimit { span, .. }
             | CheckError::UnusedMaterial { span, .. }
             | CheckError::UnusedVariable { span, .. }
             | CheckError::NoLights { span }
@@ -1362,14 +1373,27 @@ impl CheckError {
                          with `--max-lights`",
                     )
             }
-            CheckError::OutOfMemory { span, count, bytes } => error(format!(
-                "not enough memory to hold more than {count} spheres (a buffer of {:.2} GB)",
+            CheckError::OutOfMemory {
+                span,
+                what,
+                count,
+                bytes,
+            } => error(format!(
+                "not enough memory to hold more than {count} {what} (a buffer of {:.2} GB)",
                 *bytes as f64 / 1e9
             ))
             .with_label(*span, "checking stopped here")
             .with_help(
                 "generate fewer objects (`--max-objects` lowers the limit), or run where more \
                  memory may be used",
+            ),
+            CheckError::MaterialOverLimit { span, limit } => error(format!(
+                "the scene has more than {limit} distinct materials written in place"
+            ))
+            .with_label(*span, "this object's material is one too many")
+            .with_help(
+                "objects that share a material can name one `material NAME { … }`; or raise the \
+                 limit with `--max-materials`",
             ),
             CheckError::PlaneOverLimit { span, limit } => {
                 error(format!("the scene has more than {limit} planes"))

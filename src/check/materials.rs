@@ -2,7 +2,7 @@
 //! declared before or after, and the ones written in place, kept once each however often an
 //! identical one is written.
 
-use std::collections::HashMap;
+use std::hash::BuildHasher;
 
 use crate::check::block;
 use crate::check::error::CheckError;
@@ -36,8 +36,19 @@ pub struct Materials<'s> {
     pub named: Vec<CheckedMaterial<'s>>,
     /// Materials written in place, each distinct one once.
     pub anonymous: Vec<Material>,
-    /// Where each distinct material written in place is in `anonymous`, by its bits.
-    index: HashMap<[u64; 16], u32>,
+    /// The indices into `anonymous`, hashed by the material's bits: four bytes an entry, where
+    /// a map keyed by the bits would hold another copy of every material.
+    index: hashbrown::HashTable<u32>,
+    hasher: foldhash::fast::RandomState,
+}
+
+/// Why a material written in place was not kept.
+#[derive(Debug)]
+pub enum AnonymousError {
+    /// It would be one more distinct material than the limit.
+    OverLimit,
+    /// The memory for it could not be had: the bytes asked for.
+    OutOfMemory(u64),
 }
 
 /// A material's bits: materials with the same bits are the same material.
@@ -65,14 +76,33 @@ fn bits(m: &Material) -> [u64; 16] {
 }
 
 impl<'s> Materials<'s> {
-    /// The index of a material written in place, the same for identical ones.
-    pub fn anonymous(&mut self, material: &Material) -> u32 {
-        let next = self.anonymous.len() as u32;
-        let index = *self.index.entry(bits(material)).or_insert(next);
-        if index == next {
-            self.anonymous.push(material.clone());
+    /// The index of a material written in place, the same for identical ones; at most `limit`
+    /// distinct ones are kept.
+    pub fn anonymous(&mut self, material: &Material, limit: u64) -> Result<u32, AnonymousError> {
+        let key = bits(material);
+        let hash = self.hasher.hash_one(key);
+        let kept = &self.anonymous;
+        if let Some(&index) = self.index.find(hash, |&i| bits(&kept[i as usize]) == key) {
+            return Ok(index);
         }
-        index
+        let next = self.anonymous.len();
+        if next as u64 >= limit {
+            return Err(AnonymousError::OverLimit);
+        }
+        if next == self.anonymous.capacity() {
+            let more = next.max(16);
+            self.anonymous.try_reserve(more).map_err(|_| {
+                AnonymousError::OutOfMemory(((next + more) * size_of::<Material>()) as u64)
+            })?;
+        }
+        let (hasher, kept) = (&self.hasher, &self.anonymous);
+        let rehash = |&i: &u32| hasher.hash_one(bits(&kept[i as usize]));
+        self.index
+            .try_reserve(1, rehash)
+            .map_err(|_| AnonymousError::OutOfMemory((next * size_of::<u32>() * 2) as u64))?;
+        self.index.insert_unique(hash, next as u32, rehash);
+        self.anonymous.push(material.clone());
+        Ok(next as u32)
     }
 
     /// Resolves every material that starts from another, in dependency order, reporting
@@ -196,5 +226,33 @@ fn over(base: &Material, own: &MaterialBlock) -> Material {
             base.transparency,
         ),
         ior: pick(at.ior.is_some(), own.ior, base.ior),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn materials_written_in_place_are_kept_once_up_to_the_limit() {
+        let mut materials = Materials::default();
+        let shade = |r: f64| Material {
+            diffuse: glam::DVec3::new(r, 0.0, 0.0),
+            ..DEFAULT_MATERIAL
+        };
+        // 100 distinct materials, each written three times, past the table's growth points.
+        for round in 0..3 {
+            for i in 0..100 {
+                let index = materials.anonymous(&shade(f64::from(i)), 100).unwrap();
+                assert_eq!(index, i, "round {round}");
+            }
+        }
+        assert_eq!(materials.anonymous.len(), 100);
+        assert!(matches!(
+            materials.anonymous(&shade(100.0), 100),
+            Err(AnonymousError::OverLimit)
+        ));
+        // The limit counts distinct materials: one already kept is still found.
+        assert_eq!(materials.anonymous(&shade(5.0), 100).unwrap(), 5);
     }
 }

@@ -25,13 +25,15 @@ use glam::DVec3;
 
 use crate::check::error::CheckError;
 use crate::check::eval::{Budget, CONSTANTS, Evaluator};
-use crate::check::materials::{CheckedMaterial, Materials};
+use crate::check::materials::{AnonymousError, CheckedMaterial, Materials};
 use crate::check::report::Reporter;
 use crate::check::schema::{LIGHT_SLOTS, MaterialValue, PlaneBlock, RenderBlock, SphereBlock};
 use crate::check::scope::{NameInfo, Names, Scope};
 use crate::check::value::Value;
 use crate::diag::{Diagnostics, closest};
-use crate::limits::{MAX_ITERATIONS, MAX_LIGHTS, MAX_OBJECTS, MAX_PLANES, MAX_STEPS};
+use crate::limits::{
+    MAX_ITERATIONS, MAX_LIGHTS, MAX_MATERIALS, MAX_OBJECTS, MAX_PLANES, MAX_STEPS,
+};
 use crate::scene::{Camera, Light, RenderSettings};
 use crate::source::Span;
 use crate::syntax::ast::{Block, BlockKind, Expr, For, Ident, If, Item, ItemKind, Over};
@@ -51,6 +53,8 @@ pub struct Limits {
     pub max_planes: u64,
     /// Evaluation steps (items and expressions evaluated), in all.
     pub max_steps: u64,
+    /// Distinct materials written in place, in all.
+    pub max_materials: u64,
 }
 
 impl Default for Limits {
@@ -61,6 +65,7 @@ impl Default for Limits {
             max_lights: MAX_LIGHTS,
             max_planes: MAX_PLANES,
             max_steps: MAX_STEPS,
+            max_materials: MAX_MATERIALS,
         }
     }
 }
@@ -146,6 +151,7 @@ pub struct Checker<'s> {
     max_objects: u64,
     max_lights: u64,
     max_planes: u64,
+    max_materials: u64,
     first_item: Option<Span>,
     render_span: Option<Span>,
     /// A `light` was written, even if it had errors (so "no lights" stays quiet).
@@ -196,6 +202,7 @@ impl<'s> Checker<'s> {
             max_objects: limits.max_objects,
             max_lights: limits.max_lights,
             max_planes: limits.max_planes,
+            max_materials: limits.max_materials,
             first_item: None,
             render_span: None,
             saw_light: false,
@@ -691,14 +698,38 @@ impl<'s> Checker<'s> {
         self.out.lights.push((light, at));
     }
 
-    /// An object's material, its written-in-place materials kept once each.
-    fn material_ref(&mut self, value: Option<MaterialValue>) -> Option<MaterialRef> {
-        Some(match value? {
-            MaterialValue::Named(id) => MaterialRef::Named(id),
-            MaterialValue::Inline(material) => {
-                MaterialRef::Anonymous(self.materials.anonymous(&material))
-            }
-        })
+    /// An object's material, its written-in-place materials kept once each. `Err` when the
+    /// limit on those, or memory, was reached (reported at the object's keyword; checking
+    /// stops there).
+    fn material_ref(
+        &mut self,
+        value: Option<MaterialValue>,
+        keyword: Span,
+    ) -> Result<Option<MaterialRef>, ()> {
+        let Some(value) = value else {
+            return Ok(None);
+        };
+        let material = match value {
+            MaterialValue::Named(id) => return Ok(Some(MaterialRef::Named(id))),
+            MaterialValue::Inline(material) => material,
+        };
+        let problem = match self.materials.anonymous(&material, self.max_materials) {
+            Ok(index) => return Ok(Some(MaterialRef::Anonymous(index))),
+            Err(AnonymousError::OverLimit) => CheckError::MaterialOverLimit {
+                span: keyword,
+                limit: self.max_materials,
+            },
+            Err(AnonymousError::OutOfMemory(bytes)) => CheckError::OutOfMemory {
+                span: keyword,
+                what: "materials written in place",
+                count: self.materials.anonymous.len() as u64,
+                bytes,
+            },
+        };
+        self.budget.exhausted = true;
+        self.report.loops.clear();
+        self.report.report(problem);
+        Err(())
     }
 
     fn sphere(&mut self, block: &Block<'s>) {
@@ -718,12 +749,15 @@ impl<'s> Checker<'s> {
             self.report.loops.clear();
             self.report.report(CheckError::OutOfMemory {
                 span: block.keyword,
+                what: "spheres",
                 count: self.out.spheres.len() as u64,
                 bytes,
             });
             return;
         }
-        let material = self.material_ref(b.material);
+        let Ok(material) = self.material_ref(b.material, block.keyword) else {
+            return;
+        };
         let sphere = CheckedSphere {
             center: b.center,
             radius: b.radius,
@@ -800,7 +834,9 @@ impl<'s> Checker<'s> {
             return;
         }
         self.count_object(block.keyword);
-        let material = self.material_ref(b.material.clone());
+        let Ok(material) = self.material_ref(b.material.clone(), block.keyword) else {
+            return;
+        };
         if let Some(last) = self.out.planes.last()
             && (last.normal, last.offset, last.material) == (normal, offset, material)
         {

@@ -106,6 +106,9 @@ pub struct FrontArgs {
     /// Most planes a scene may have.
     #[arg(long, default_value_t = crate::limits::MAX_PLANES)]
     max_planes: u64,
+    /// Most distinct materials written in place (`material: { … }`) a scene may have.
+    #[arg(long, default_value_t = crate::limits::MAX_MATERIALS)]
+    max_materials: u64,
     /// Most evaluation steps (items and expressions evaluated, loops included) checking may
     /// take.
     #[arg(long, default_value_t = crate::limits::MAX_STEPS)]
@@ -123,6 +126,7 @@ impl FrontArgs {
         options.limits.max_lights = self.max_lights;
         options.limits.max_planes = self.max_planes;
         options.limits.max_steps = self.max_steps;
+        options.limits.max_materials = self.max_materials;
         options.cap = self.max_diagnostics.max(1);
         options
     }

@@ -107,6 +107,8 @@ codes! {
     TooManySteps = "rayq::check::too_many_steps",
     /// More lights than the light limit.
     TooManyLights = "rayq::check::too_many_lights",
+    /// More distinct materials written in place than the limit.
+    TooManyMaterials = "rayq::check::too_many_materials",
     /// More planes than the plane limit.
     TooManyPlanes = "rayq::check::too_many_planes",
     // NFF input (`rayq render scene.nff`, `rayq import`).
