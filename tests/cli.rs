@@ -399,6 +399,22 @@ fn fmt_reads_standard_input_and_writes_standard_output() {
     );
 }
 
+/// `fmt` shows as many syntax errors as `check` does (each is drawn from its line: thousands on
+/// one long line took minutes to print).
+#[test]
+fn fmt_shows_the_first_fifty_syntax_errors() {
+    let text = "let a = if true { 1 } else ".repeat(200) + "{ 2 };";
+    let (status, _, err) = rayq(&["fmt", "-"], &text);
+    assert_eq!(status, 1);
+    assert_eq!(err.matches("rayq::parse::").count(), 50, "{err}");
+    assert!(err.contains("\n149 more errors not shown\n"), "{err}");
+    let (_, _, checked) = rayq(&["check", "-"], &text);
+    assert!(
+        checked.contains("\n149 more errors not shown\n"),
+        "{checked}"
+    );
+}
+
 #[test]
 fn fmt_refuses_files_with_syntax_errors() {
     let dir = tempfile::tempdir().unwrap();

@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::{EXIT_OK, EXIT_SCENE_ERRORS, EXIT_USAGE, FmtArgs, Io};
-use crate::diag::render_human;
+use crate::diag::{Diagnostics, render_all_human};
 
 pub(super) fn run(args: &FmtArgs, io: &mut Io<'_>) -> u8 {
     let mut status = EXIT_OK;
@@ -65,13 +65,13 @@ fn one(path: &Path, check: bool, io: &mut Io<'_>) -> u8 {
     let formatted = match crate::fmt::format(text) {
         Ok(formatted) => formatted,
         Err(errors) => {
+            // As many as `check` shows: each is drawn from its line, so ten thousand errors
+            // on one long line would take minutes to print.
+            let mut diags = Diagnostics::default();
             for error in &errors {
-                let _ = write!(
-                    io.stderr,
-                    "{}",
-                    render_human(&error.diag(), &source, io.style)
-                );
+                diags.syntax_with(|| error.diag());
             }
+            let _ = write!(io.stderr, "{}", render_all_human(&diags, &source, io.style));
             let _ = writeln!(
                 io.stderr,
                 "{}: not formatted: it has syntax errors",
