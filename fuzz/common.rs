@@ -11,6 +11,8 @@ fn options() -> CompileOptions {
     options.limits.max_iterations = 10_000;
     options.limits.max_lights = 100;
     options.limits.max_planes = 100;
+    options.limits.max_steps = 1_000_000;
+    options.limits.max_materials = 1_000;
     options
 }
 

@@ -3,7 +3,7 @@
 //! moved onto group boundaries, then collapsed into the 4-wide tree. Every buffer is reserved
 //! fallibly.
 
-use glam::DVec3;
+use glam::{DVec3, Vec3A};
 
 use super::{Aabb, BINS, Bvh, GROUP, HOLE, MAX_LEAF, SAH_DEPTH, WIDTH, WideNode};
 use crate::render::film::{OutOfMemory, try_buffer};
@@ -155,33 +155,49 @@ impl Work<'_> {
     }
 }
 
-/// A node's box and its centroids' bounds.
+/// A node's box and its centroids' bounds, each a pair of SIMD vectors, so that adding a
+/// primitive is four vector operations. Centroids are kept doubled, as `min + max` of the box
+/// in f32: binning needs only their order and spread, and every summary computes them the
+/// same way.
 #[derive(Clone, Copy, Debug)]
 struct Summary {
-    bounds: Aabb,
-    cmin: DVec3,
-    cmax: DVec3,
+    lo: Vec3A,
+    hi: Vec3A,
+    cmin: Vec3A,
+    cmax: Vec3A,
 }
 
 impl Summary {
     const EMPTY: Summary = Summary {
-        bounds: Aabb::EMPTY,
-        cmin: DVec3::splat(f64::INFINITY),
-        cmax: DVec3::splat(f64::NEG_INFINITY),
+        lo: Vec3A::splat(f32::INFINITY),
+        hi: Vec3A::splat(f32::NEG_INFINITY),
+        cmin: Vec3A::splat(f32::INFINITY),
+        cmax: Vec3A::splat(f32::NEG_INFINITY),
     };
 
+    #[inline(always)]
     fn add(&mut self, p: &Prim) {
-        self.bounds = self.bounds.union(p.bounds);
-        let c = p.centroid();
+        let (lo, hi) = (Vec3A::from(p.bounds.min), Vec3A::from(p.bounds.max));
+        self.lo = self.lo.min(lo);
+        self.hi = self.hi.max(hi);
+        let c = lo + hi;
         self.cmin = self.cmin.min(c);
         self.cmax = self.cmax.max(c);
     }
 
     fn union(self, o: Summary) -> Summary {
         Summary {
-            bounds: self.bounds.union(o.bounds),
+            lo: self.lo.min(o.lo),
+            hi: self.hi.max(o.hi),
             cmin: self.cmin.min(o.cmin),
             cmax: self.cmax.max(o.cmax),
+        }
+    }
+
+    fn bounds(&self) -> Aabb {
+        Aabb {
+            min: self.lo.into(),
+            max: self.hi.into(),
         }
     }
 
@@ -213,7 +229,7 @@ impl BinaryTree {
         work: &mut Work<'_>,
         summary: Summary,
     ) -> Result<u64, OutOfMemory> {
-        let Summary { bounds, cmin, cmax } = summary;
+        let (bounds, cmin, cmax) = (summary.bounds(), summary.cmin, summary.cmax);
         let index = self.0.len();
         self.0.push(BinaryNode {
             bounds,
@@ -420,8 +436,8 @@ fn groups(n: usize) -> f64 {
 fn sah_split(
     work: &mut Work<'_>,
     axis: usize,
-    cmin: f64,
-    extent: f64,
+    cmin: f32,
+    extent: f32,
     bounds: Aabb,
 ) -> Option<(usize, Summary, Summary)> {
     let mut counts = [0usize; BINS];
@@ -429,8 +445,13 @@ fn sah_split(
     // Two sets, for even and odd items, merged after: consecutive primitives often fall in
     // one bin, and a single set would chain each update on the one before through memory.
     let mut sets = [[Summary::EMPTY; BINS]; 2];
-    let bin_of =
-        |p: &Prim| (((p.centroid()[axis] - cmin) / extent * BINS as f64) as usize).min(BINS - 1);
+    // The doubled centroid's bin, as in `Summary::add`; `as` saturates, so the largest
+    // centroid, at exactly BINS, and any rounding past it land in the last bin.
+    let scale = BINS as f32 / extent;
+    let bin_of = |p: &Prim| {
+        let c = p.bounds.min[axis] + p.bounds.max[axis];
+        (((c - cmin) * scale) as usize).min(BINS - 1)
+    };
     let pairs = work
         .items
         .chunks_exact(2)
@@ -451,7 +472,7 @@ fn sah_split(
         sets[0][b].add(&work.items[last]);
     }
     let bin_summaries: [Summary; BINS] = std::array::from_fn(|b| sets[0][b].union(sets[1][b]));
-    let bin_boxes = bin_summaries.map(|s| s.bounds);
+    let bin_boxes = bin_summaries.map(|s| s.bounds());
     // Cost of splitting after each bin, from prefix and suffix sweeps.
     let mut best = (f64::INFINITY, 0usize);
     let mut right_area = [0.0; BINS];
