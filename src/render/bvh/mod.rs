@@ -67,25 +67,44 @@ impl Aabb {
     pub fn of_sphere(center: Vec3, radius: f32) -> Aabb {
         let c = center.as_dvec3();
         let r = f64::from(radius);
-        let lo = c - r;
-        let hi = c + r;
         Aabb {
-            min: Vec3::new(round_down(lo.x), round_down(lo.y), round_down(lo.z)),
-            max: Vec3::new(round_up(hi.x), round_up(hi.y), round_up(hi.z)),
+            min: round_down(c - r),
+            max: round_up(c + r),
         }
     }
 }
 
-/// The largest f32 not above `x`.
-fn round_down(x: f64) -> f32 {
-    let f = x as f32;
-    if f64::from(f) > x { f.next_down() } else { f }
+/// Per component, the largest f32 not above `x`: the nearest, stepped one unit in the last
+/// place down where it rounded up. Converted and compared as whole vectors and chosen by one
+/// select, not a branch a component: the boxes of a million spheres are a pass of their own in
+/// preparation.
+fn round_down(x: DVec3) -> Vec3 {
+    let f = x.as_vec3();
+    let above = f.as_dvec3().cmpgt(x);
+    Vec3::select(above, next_down(f), f)
 }
 
-/// The smallest f32 not below `x`.
-fn round_up(x: f64) -> f32 {
-    let f = x as f32;
-    if f64::from(f) < x { f.next_up() } else { f }
+/// Per component, the smallest f32 not below `x`.
+fn round_up(x: DVec3) -> Vec3 {
+    let f = x.as_vec3();
+    let below = f.as_dvec3().cmplt(x);
+    Vec3::select(below, -next_down(-f), f)
+}
+
+/// The next f32 below each finite component (IEEE 754 §5.3.1 nextDown): one step of the bit
+/// pattern towards −∞, which for a positive value is one less and for a negative one (and
+/// −0) one more; +0 goes to the smallest negative subnormal.
+fn next_down(f: Vec3) -> Vec3 {
+    Vec3::from_array(f.to_array().map(|f| {
+        let bits = f.to_bits();
+        f32::from_bits(if f > 0.0 {
+            bits - 1
+        } else if bits == 0 {
+            0x8000_0001
+        } else {
+            bits + 1
+        })
+    }))
 }
 
 /// A node of the 4-wide tree: the boxes of up to four children, lane `i` holding child `i`, so
@@ -330,6 +349,38 @@ impl Bvh {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each corner is the nearest f32 on its side of the f64 bound: never inside it, and one
+    /// step further out would be too far.
+    #[test]
+    fn sphere_boxes_round_outward_by_at_most_one_step() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut values = vec![0.0, -0.0, 1.0, -1.0, 0.1, -0.1, 1e-40, -1e-40, 3e18, -3e18];
+        for _ in 0..10_000 {
+            let bits = next();
+            // Random magnitudes from 1e-30 to 1e18, either sign.
+            let m = 10f64.powf((bits % 4800) as f64 / 100.0 - 30.0);
+            values.push(if bits & 1 << 40 == 0 { m } else { -m });
+        }
+        for &v in &values {
+            let x = DVec3::splat(v);
+            let (lo, hi) = (round_down(x).x, round_up(x).x);
+            assert!(
+                f64::from(lo) <= v && f64::from(lo.next_up()) > v,
+                "{v}: {lo}"
+            );
+            assert!(
+                f64::from(hi) >= v && f64::from(hi.next_down()) < v,
+                "{v}: {hi}"
+            );
+        }
+    }
 
     /// Copies where centroids coincide are left out, the first of each kept; a primitive with
     /// the same centroid but another key (a concentric sphere) stays.
