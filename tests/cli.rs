@@ -496,6 +496,39 @@ fn negative_numbers_reach_the_range_check() {
         err.contains("the cutoff must be in [0, 1], found -1"),
         "{err}"
     );
+    // Every option that takes a number or a part says what is wrong with a negative one,
+    // rather than taking it for an option.
+    for (option, value) in [
+        ("--tile", "-1/3"),
+        ("--region", "-1,0,5,5"),
+        ("--max-objects", "-5"),
+        ("--max-steps", "-5"),
+        ("--max-diagnostics", "-1"),
+    ] {
+        let (status, _, err) = rayq(
+            &[
+                "render",
+                scene_path.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                option,
+                value,
+            ],
+            "",
+        );
+        assert_eq!(status, 2, "{option}: {err}");
+        assert!(
+            err.contains(&format!("invalid value '{value}' for '{option}")),
+            "{err}"
+        );
+        assert!(!err.contains("tip: to pass"), "{err}");
+        if option.starts_with("--max-") {
+            assert!(
+                err.contains("a limit is a whole number, 0 or more"),
+                "{err}"
+            );
+        }
+    }
 }
 
 /// SIGTERM while an image is being written removes the temporary and leaves no output.

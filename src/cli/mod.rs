@@ -98,24 +98,36 @@ pub struct ViewArgs {
 #[derive(clap::Args, Debug, Clone, Copy)]
 pub struct FrontArgs {
     /// Most objects that loops may generate.
-    #[arg(long, default_value_t = crate::limits::MAX_OBJECTS)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_limit, default_value_t = crate::limits::MAX_OBJECTS)]
     max_objects: u64,
     /// Most lights a scene may have.
-    #[arg(long, default_value_t = crate::limits::MAX_LIGHTS)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_limit, default_value_t = crate::limits::MAX_LIGHTS)]
     max_lights: u64,
     /// Most planes a scene may have.
-    #[arg(long, default_value_t = crate::limits::MAX_PLANES)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_limit, default_value_t = crate::limits::MAX_PLANES)]
     max_planes: u64,
     /// Most distinct materials written in place (`material: { … }`) a scene may have.
-    #[arg(long, default_value_t = crate::limits::MAX_MATERIALS)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_limit, default_value_t = crate::limits::MAX_MATERIALS)]
     max_materials: u64,
     /// Most evaluation steps (items and expressions evaluated, loops included) checking may
     /// take.
-    #[arg(long, default_value_t = crate::limits::MAX_STEPS)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_limit, default_value_t = crate::limits::MAX_STEPS)]
     max_steps: u64,
     /// Most errors (and warnings) printed.
-    #[arg(long, default_value_t = crate::diag::DEFAULT_CAP)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_count, default_value_t = crate::diag::DEFAULT_CAP)]
     max_diagnostics: usize,
+}
+
+/// A limit: a whole number, 0 or more (negative ones reach here, so that this says so).
+fn parse_limit(text: &str) -> Result<u64, String> {
+    text.parse()
+        .map_err(|_| format!("a limit is a whole number, 0 or more, found {text}"))
+}
+
+/// A count: as [`parse_limit`].
+fn parse_count(text: &str) -> Result<usize, String> {
+    let limit = parse_limit(text)?;
+    usize::try_from(limit).map_err(|_| format!("{text} is too large"))
 }
 
 impl FrontArgs {

@@ -67,10 +67,15 @@ pub struct RenderArgs {
     no_refractions: bool,
     /// Render only part I of N of the frame (I from 0): whole rows, as equal as can be. Write
     /// parts as `.exr` and join them with `rayq merge`.
-    #[arg(long, value_name = "I/N", conflicts_with = "region")]
+    #[arg(
+        long,
+        value_name = "I/N",
+        conflicts_with = "region",
+        allow_hyphen_values = true
+    )]
     tile: Option<PartIndex>,
     /// Render only the pixels X0 ≤ x < X1, Y0 ≤ y < Y1 of the frame.
-    #[arg(long, value_name = "X0,Y0,X1,Y1")]
+    #[arg(long, value_name = "X0,Y0,X1,Y1", allow_hyphen_values = true)]
     region: Option<Region>,
     /// Print ray counts by kind, times and Mrays/s.
     #[arg(long)]
