@@ -510,10 +510,16 @@ impl<'s> Checker<'s> {
     }
 
     fn limit_hit(&mut self, span: Span, what: String, limit: u64) {
+        self.stop(CheckError::LoopOverLimit { span, what, limit });
+    }
+
+    /// Checking stops at a limit (or out of memory): nothing more is evaluated, the file's
+    /// errors so far stand, and the problem is about the whole scene, so it gets no iteration
+    /// note.
+    fn stop(&mut self, problem: CheckError) {
         self.budget.exhausted = true;
         self.report.loops.clear();
-        self.report
-            .report(CheckError::LoopOverLimit { span, what, limit });
+        self.report.report(problem);
     }
 
     /// Counts one object against the limit (loops are refused before they run; this catches
@@ -684,10 +690,7 @@ impl<'s> Checker<'s> {
             return;
         };
         if self.out.lights.len() as u64 >= self.max_lights {
-            // Checking stops here, as at the object limit: the file's errors so far stand.
-            self.budget.exhausted = true;
-            self.report.loops.clear();
-            self.report.report(CheckError::LightOverLimit {
+            self.stop(CheckError::LightOverLimit {
                 span: keyword,
                 limit: self.max_lights,
             });
@@ -726,9 +729,7 @@ impl<'s> Checker<'s> {
                 bytes,
             },
         };
-        self.budget.exhausted = true;
-        self.report.loops.clear();
-        self.report.report(problem);
+        self.stop(problem);
         Err(())
     }
 
@@ -744,10 +745,7 @@ impl<'s> Checker<'s> {
         if self.out.spheres.len() == self.out.spheres.capacity()
             && let Err(bytes) = self.grow_spheres(block.keyword.end as usize)
         {
-            // Checking stops here, as at the object limit.
-            self.budget.exhausted = true;
-            self.report.loops.clear();
-            self.report.report(CheckError::OutOfMemory {
+            self.stop(CheckError::OutOfMemory {
                 span: block.keyword,
                 what: "spheres",
                 count: self.out.spheres.len() as u64,
@@ -824,10 +822,7 @@ impl<'s> Checker<'s> {
             return;
         };
         if self.out.planes.len() as u64 >= self.max_planes {
-            // Checking stops here, as at the object limit.
-            self.budget.exhausted = true;
-            self.report.loops.clear();
-            self.report.report(CheckError::PlaneOverLimit {
+            self.stop(CheckError::PlaneOverLimit {
                 span: block.keyword,
                 limit: self.max_planes,
             });

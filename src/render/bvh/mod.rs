@@ -81,30 +81,14 @@ impl Aabb {
 fn round_down(x: DVec3) -> Vec3 {
     let f = x.as_vec3();
     let above = f.as_dvec3().cmpgt(x);
-    Vec3::select(above, next_down(f), f)
+    Vec3::select(above, f.to_array().map(f32::next_down).into(), f)
 }
 
 /// Per component, the smallest f32 not below `x`.
 fn round_up(x: DVec3) -> Vec3 {
     let f = x.as_vec3();
     let below = f.as_dvec3().cmplt(x);
-    Vec3::select(below, -next_down(-f), f)
-}
-
-/// The next f32 below each finite component (IEEE 754 §5.3.1 nextDown): one step of the bit
-/// pattern towards −∞, which for a positive value is one less and for a negative one (and
-/// −0) one more; +0 goes to the smallest negative subnormal.
-fn next_down(f: Vec3) -> Vec3 {
-    Vec3::from_array(f.to_array().map(|f| {
-        let bits = f.to_bits();
-        f32::from_bits(if f > 0.0 {
-            bits - 1
-        } else if bits == 0 {
-            0x8000_0001
-        } else {
-            bits + 1
-        })
-    }))
+    Vec3::select(below, f.to_array().map(f32::next_up).into(), f)
 }
 
 /// A node of the 4-wide tree: the boxes of up to four children, lane `i` holding child `i`, so
