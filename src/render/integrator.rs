@@ -24,6 +24,7 @@ use super::optics::{reflect, refract};
 use super::prepared::{NO_OBJECT, PreparedScene, Shadow};
 use super::queue::RingQueue;
 use super::region::Region;
+use super::shafts::{ShadowRay, Shafts};
 use super::spawn::{SHADOW_T_FACTOR, spawn_origin};
 use super::sphere::SurfacePoint;
 use super::{Progress, RayStats, RenderError, RenderOptions};
@@ -216,6 +217,8 @@ struct Worker<'a> {
     /// Per light, the opaque sphere that last blocked a ray toward it (or `NO_OBJECT`):
     /// see [`PreparedScene::transmittance_with`]. Bounded by the light limit.
     blockers: Vec<u32>,
+    /// The current batch of light rays' shafts.
+    shafts: Shafts,
     stats: RayStats,
     /// Rays traced but not yet added to the shared count.
     unreported: u64,
@@ -248,6 +251,7 @@ impl<'a> Worker<'a> {
             adaptive_tile: false,
             stack: TraversalStack::default(),
             blockers: vec![NO_OBJECT; scene.lights.len()],
+            shafts: Shafts::new(scene),
             stats: RayStats::default(),
             unreported: 0,
             since_progress: 0,
@@ -640,27 +644,41 @@ impl<'a> Worker<'a> {
         }
     }
 
-    /// Traces every waiting light ray (light rays spawn nothing).
+    /// Traces every waiting light ray (light rays spawn nothing), in batches that share their
+    /// shafts (`shafts.rs`).
     fn drain_lights(&mut self) {
         let scene = self.scene;
         let (stack, sums, stats) = (&mut self.stack, &mut self.sums, &mut self.stats);
-        let blockers = &mut self.blockers;
+        let (blockers, shafts) = (&mut self.blockers, &mut self.shafts);
         let mut traced = 0u64;
         // In place, in queue order: each ray is read where it lies rather than moved out first.
-        self.lights.drain_each(|ray| {
-            traced += 1;
-            let blocker = &mut blockers[ray.light as usize];
-            match scene.transmittance_with(
-                ray.o,
-                ray.d,
-                ray.t_max,
-                ray.w_max,
-                ray.leaving,
+        self.lights.drain_runs(super::shafts::BATCH, |batch| {
+            shafts.prepare(
+                scene,
                 stack,
-                blocker,
-            ) {
-                Shadow::Clear(t) => sums.add(ray.pixel, t * ray.contribution),
-                Shadow::Blocked => stats.blocked += 1,
+                batch.iter().map(|ray| ShadowRay {
+                    light: ray.light,
+                    o: ray.o,
+                    d: ray.d,
+                    t_max: ray.t_max,
+                }),
+            );
+            for ray in batch {
+                traced += 1;
+                let blocker = &mut blockers[ray.light as usize];
+                let (o, d, t_max, w_max) = (ray.o, ray.d, ray.t_max, ray.w_max);
+                let shadow = match shafts.list(ray.light) {
+                    Some(list) => {
+                        scene.transmittance_listed(o, d, t_max, w_max, ray.leaving, list, blocker)
+                    }
+                    None => {
+                        scene.transmittance_with(o, d, t_max, w_max, ray.leaving, stack, blocker)
+                    }
+                };
+                match shadow {
+                    Shadow::Clear(t) => sums.add(ray.pixel, t * ray.contribution),
+                    Shadow::Blocked => stats.blocked += 1,
+                }
             }
         });
         self.unreported += traced;

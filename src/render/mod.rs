@@ -29,6 +29,7 @@ pub mod prepared;
 pub mod queue;
 pub mod reference;
 pub mod region;
+pub mod shafts;
 pub mod spawn;
 pub mod sphere;
 

@@ -8,7 +8,7 @@
 use glam::{DVec3, Vec3, Vec3A, Vec4};
 use rayon::prelude::*;
 
-use super::bvh::{Aabb, BoxRay, Bvh, GROUP, HOLE, TraversalStack, Visit};
+use super::bvh::{Aabb, BoxRay, Bvh, GROUP, HOLE, LeafList, TraversalStack, Visit};
 use super::camera::PinholeCamera;
 use super::film::{OutOfMemory, try_buffer};
 use super::light::{Exponent, PreparedLight};
@@ -541,6 +541,39 @@ impl PreparedScene {
         stack: &mut TraversalStack,
         blocker: &mut u32,
     ) -> Shadow {
+        self.transmittance_by(o, d, t_max, w_max, leaving, Walk::Tree(stack), blocker)
+    }
+
+    /// [`PreparedScene::transmittance_with`] testing only the leaves of `list`, which
+    /// [`Bvh::gather`] made for a shaft holding the ray: the same answer, bit for bit (see
+    /// `bvh/shaft.rs`).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn transmittance_listed(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        t_max: f32,
+        w_max: f32,
+        leaving: u32,
+        list: &LeafList,
+        blocker: &mut u32,
+    ) -> Shadow {
+        self.transmittance_by(o, d, t_max, w_max, leaving, Walk::Listed(list), blocker)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn transmittance_by(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        t_max: f32,
+        w_max: f32,
+        leaving: u32,
+        walk: Walk<'_>,
+        blocker: &mut u32,
+    ) -> Shadow {
         if !finite_ray(o, d) {
             return Shadow::Clear(1.0);
         }
@@ -585,10 +618,10 @@ impl PreparedScene {
         let group_ray = GroupRay::new(o, d);
         let mut blocked = false;
         // Any order serves: every crossing counts, and any blocker ends the walk.
-        self.bvh.traverse_any_order(
+        walk.visit(
+            &self.bvh,
             &ray,
             t_max,
-            stack,
             #[inline(always)]
             |first, count| {
                 for i in s.candidates(&group_ray, first, count) {
@@ -614,6 +647,25 @@ impl PreparedScene {
             Shadow::Blocked
         } else {
             Shadow::Clear(t)
+        }
+    }
+}
+
+/// How a light ray finds the leaves it may cross.
+enum Walk<'a> {
+    /// The whole tree, from the root.
+    Tree(&'a mut TraversalStack),
+    /// A shaft's leaves.
+    Listed(&'a LeafList),
+}
+
+impl Walk<'_> {
+    /// Visits the leaves the ray meets within `t_max`, in the tree walk's order.
+    #[inline(always)]
+    fn visit(self, bvh: &Bvh, ray: &BoxRay, t_max: f32, leaf: impl FnMut(usize, usize) -> Visit) {
+        match self {
+            Walk::Tree(stack) => bvh.traverse_any_order(ray, t_max, stack, leaf),
+            Walk::Listed(list) => list.traverse(ray, t_max, leaf),
         }
     }
 }

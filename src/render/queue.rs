@@ -47,6 +47,18 @@ impl<T> RingQueue<T> {
         self.items.clear();
     }
 
+    /// Hands every waiting item to `each` in front-to-back runs of at most `n` (at least 1),
+    /// and empties the queue.
+    #[inline]
+    pub fn drain_runs(&mut self, n: usize, mut each: impl FnMut(&[T])) {
+        let (front, back) = self.items.as_slices();
+        front
+            .chunks(n.max(1))
+            .chain(back.chunks(n.max(1)))
+            .for_each(&mut each);
+        self.items.clear();
+    }
+
     /// Items waiting.
     #[inline]
     pub fn len(&self) -> usize {

@@ -12,6 +12,9 @@
 
 mod build;
 mod refit;
+mod shaft;
+
+pub use shaft::{LeafList, Shaft};
 
 use glam::{DVec3, Vec3, Vec3A, Vec4};
 
@@ -235,6 +238,15 @@ pub enum Visit {
 }
 
 impl Bvh {
+    /// Nodes to walk: none when the primitives fit one leaf.
+    pub fn node_count(&self) -> usize {
+        if self.single_leaf > 0 {
+            0
+        } else {
+            self.nodes.len()
+        }
+    }
+
     /// Visits, near to far, the leaves whose boxes the ray meets within the current limit.
     /// `leaf(first, count)` tests primitives `first..first + count` (in [`Bvh::order`]).
     #[inline]

@@ -1,0 +1,545 @@
+//! Shaft culling for light rays (Haines and Wallace 1994, "Shaft Culling for Efficient Ray-Cast
+//! Radiosity"): the light rays of a batch toward one light lie in one convex region — the hull
+//! of their origins' box and their ends' box, or for a directional light the origins' box swept
+//! along the light's direction. The leaves of the tree whose boxes meet that region are found
+//! once for the batch; each ray then tests only those, instead of walking the tree from the
+//! root.
+//!
+//! A ray tested against the list finds the same crossings as the walk, in the same order: a
+//! leaf left out of the list has a box outside the region, so it holds nothing the ray crosses;
+//! the list keeps the walk's depth-first order (children pushed in lane order, the last popped
+//! first), so the crossings multiply the transmission in the walk's order and the first blocker
+//! found is the walk's. So a render is the same, bit for bit, with or without shafts, however
+//! the rays were batched.
+//!
+//! The region is tested against a node's four boxes in f32: against its bounding box, and, in
+//! each of the three coordinate planes, against the lines of its projection's outline that are
+//! not axis-aligned (a separating-axis test with a subset of the axes, so conservative). Every
+//! line's offset is the maximum over the region's corners, computed in f64 and rounded up, and
+//! the region is widened by `2^-14` of its largest coordinate, far more than the rounding of the
+//! rays' ends and directions; the nodes' side of each test is bounded by `γ(5)`.
+
+use glam::{DVec2, DVec3, Vec3, Vec4};
+
+use super::{Aabb, BoxRay, Bvh, Pending, TraversalStack, Visit, WIDTH, WideNode};
+use crate::render::sphere::gamma32;
+
+/// Most leaves in a list: past it the walk, which culls by the ray's own box tests, costs less
+/// than testing every leaf's box.
+pub const MAX_LEAVES: usize = 16;
+/// Most nodes the gathering visits before it gives up (a region that meets many boxes).
+const MAX_VISITS: usize = 48;
+/// Lines per region: at most two outline lines in each of the three coordinate planes for two
+/// boxes, or a swept box; a few more for ties between corners.
+const MAX_LINES: usize = 12;
+/// How far the region is widened, relative to its largest coordinate.
+const WIDEN: f64 = 1.0 / 16384.0;
+
+/// A line of the region's outline in the plane of axes `a` and `b`: the region lies where
+/// `na·x_a + nb·x_b ≤ offset`.
+#[derive(Clone, Copy, Debug, Default)]
+struct Line {
+    a: usize,
+    b: usize,
+    na: f32,
+    nb: f32,
+    offset: f32,
+}
+
+/// The convex region a batch of light rays toward one light stays in.
+#[derive(Clone, Copy, Debug)]
+pub struct Shaft {
+    lo: Vec4,
+    hi: Vec4,
+    lines: [Line; MAX_LINES],
+    count: usize,
+}
+
+/// The leaves of a region, four to a node in the order the walk would visit them.
+#[derive(Clone, Debug)]
+pub struct LeafList {
+    nodes: [WideNode; MAX_LEAVES / WIDTH],
+    leaves: usize,
+}
+
+impl Default for LeafList {
+    fn default() -> Self {
+        LeafList {
+            nodes: [WideNode::EMPTY; MAX_LEAVES / WIDTH],
+            leaves: 0,
+        }
+    }
+}
+
+impl Shaft {
+    /// The hull of two boxes: rays from points of `from` to points of `to` (a positional
+    /// light's rays, from their origins to their ends).
+    pub fn between(from: Aabb, to: Aabb) -> Shaft {
+        let corners = |b: Aabb| -> [DVec3; 2] { [b.min.as_dvec3(), b.max.as_dvec3()] };
+        let (f, t) = (corners(from), corners(to));
+        let extent = scale(&[from, to]);
+        let widen = WIDEN * extent;
+        let mut shaft = Shaft::bounded(f[0].min(t[0]) - widen, f[1].max(t[1]) + widen);
+        for (a, b) in [(0, 1), (1, 2), (2, 0)] {
+            // Corner `k` of a rectangle: the lower (0) or upper (1) side in `a` by bit 0, in
+            // `b` by bit 1.
+            let corner = |c: [DVec3; 2], k: usize| DVec2::new(c[k & 1][a], c[k >> 1][b]);
+            let points: [DVec2; 8] = std::array::from_fn(|k| {
+                if k < 4 {
+                    corner(f, k)
+                } else {
+                    corner(t, k - 4)
+                }
+            });
+            // A slanted edge of the outline joins the corners of one kind of the two
+            // rectangles, where each sticks out beyond the other on one of that corner's two
+            // sides (Haines and Wallace's test); its outward normal points to that corner's
+            // quadrant.
+            for k in 0..4 {
+                let (side_a, side_b) = (k & 1, k >> 1);
+                let beyond = |axis: usize, side: usize| {
+                    let (x, y) = (f[side][axis], t[side][axis]);
+                    if side == 0 { x < y } else { x > y }
+                };
+                if beyond(a, side_a) == beyond(b, side_b) {
+                    continue;
+                }
+                let n = (points[k + 4] - points[k]).perp();
+                let toward = DVec2::new(
+                    if side_a == 0 { -1.0 } else { 1.0 },
+                    if side_b == 0 { -1.0 } else { 1.0 },
+                );
+                let n = if n.dot(toward) < 0.0 { -n } else { n };
+                shaft.line(a, b, n, &points, extent);
+            }
+        }
+        shaft
+    }
+
+    /// A box swept to infinity along `direction`: rays from points of `from` along it (a
+    /// directional light's rays, which share one direction).
+    pub fn along(from: Aabb, direction: Vec3) -> Shaft {
+        let (lo, hi) = (from.min.as_dvec3(), from.max.as_dvec3());
+        let d = direction.as_dvec3();
+        let extent = scale(&[from]);
+        let widen = WIDEN * extent;
+        let open = |x: f64, toward: bool, inf: f64| if toward { inf } else { x };
+        let low = DVec3::new(
+            open(lo.x, d.x < 0.0, f64::NEG_INFINITY),
+            open(lo.y, d.y < 0.0, f64::NEG_INFINITY),
+            open(lo.z, d.z < 0.0, f64::NEG_INFINITY),
+        );
+        let high = DVec3::new(
+            open(hi.x, d.x > 0.0, f64::INFINITY),
+            open(hi.y, d.y > 0.0, f64::INFINITY),
+            open(hi.z, d.z > 0.0, f64::INFINITY),
+        );
+        let mut shaft = Shaft::bounded(low - widen, high + widen);
+        for (a, b) in [(0, 1), (1, 2), (2, 0)] {
+            let w = DVec2::new(d[a], d[b]);
+            if w == DVec2::ZERO {
+                continue;
+            }
+            let points: [DVec2; 4] = std::array::from_fn(|k| {
+                DVec2::new(
+                    if k & 1 == 0 { lo[a] } else { hi[a] },
+                    if k & 2 == 0 { lo[b] } else { hi[b] },
+                )
+            });
+            // Perpendicular to the sweep, exactly (a swap and a negation), so that sweeping
+            // changes nothing along the normal: the two sides of the swept rectangle.
+            shaft.line(a, b, w.perp(), &points, extent);
+            shaft.line(a, b, -w.perp(), &points, extent);
+        }
+        shaft
+    }
+
+    /// A region with only its bounding box, rounded outward to f32.
+    fn bounded(lo: DVec3, hi: DVec3) -> Shaft {
+        Shaft {
+            lo: Vec4::new(round_down(lo.x), round_down(lo.y), round_down(lo.z), 0.0),
+            hi: Vec4::new(round_up(hi.x), round_up(hi.y), round_up(hi.z), 0.0),
+            lines: [Line::default(); MAX_LINES],
+            count: 0,
+        }
+    }
+
+    /// Adds the line with normal `n` (rounded to f32) through the farthest of `points` along
+    /// it, widened: any normal is sound, since the region lies within the points' hull and the
+    /// offset is their maximum; `extent` is the largest coordinate of the region.
+    fn line(&mut self, a: usize, b: usize, n: DVec2, points: &[DVec2], extent: f64) {
+        let (na, nb) = (n.x as f32, n.y as f32);
+        if self.count == MAX_LINES
+            || (na == 0.0 && nb == 0.0)
+            || !(na.is_finite() && nb.is_finite())
+        {
+            return;
+        }
+        let n = DVec2::new(na.into(), nb.into());
+        let far = points
+            .iter()
+            .map(|&p| n.dot(p))
+            .fold(f64::NEG_INFINITY, f64::max);
+        // A displacement of at most `w` in each coordinate moves `n·x` by at most `|n|₁·w`.
+        let widen = WIDEN * n.abs().element_sum() * extent;
+        self.lines[self.count] = Line {
+            a,
+            b,
+            na,
+            nb,
+            offset: round_up(far + widen),
+        };
+        self.count += 1;
+    }
+
+    /// Which of the node's four boxes may meet the region (bit `i` for lane `i`).
+    #[inline]
+    fn overlaps(&self, node: &WideNode) -> u32 {
+        let lane = |v: Vec4, axis: usize| Vec4::splat(v[axis]);
+        let mut out = Vec4::ZERO.cmpne(Vec4::ZERO);
+        for axis in 0..3 {
+            out |= node.min[axis].cmpgt(lane(self.hi, axis));
+            out |= node.max[axis].cmplt(lane(self.lo, axis));
+        }
+        for line in &self.lines[..self.count] {
+            // The box's corner least far along the normal.
+            let qa = if line.na > 0.0 {
+                node.min[line.a]
+            } else {
+                node.max[line.a]
+            };
+            let qb = if line.nb > 0.0 {
+                node.min[line.b]
+            } else {
+                node.max[line.b]
+            };
+            let (pa, pb) = (qa * line.na, qb * line.nb);
+            let error = (pa.abs() + pb.abs()) * gamma32(5);
+            out |= (pa + pb - error).cmpgt(Vec4::splat(line.offset));
+        }
+        !out.bitmask() & u32::from(node.valid)
+    }
+}
+
+/// The largest coordinate of the boxes, for the widening.
+fn scale(boxes: &[Aabb]) -> f64 {
+    boxes
+        .iter()
+        .map(|b| f64::from(b.min.abs().max(b.max.abs()).max_element()))
+        .fold(0.0, f64::max)
+}
+
+/// The largest f32 not above `x` (±∞ stay).
+fn round_down(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x { f.next_down() } else { f }
+}
+
+/// The smallest f32 not below `x`.
+fn round_up(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x { f.next_up() } else { f }
+}
+
+impl LeafList {
+    /// How many leaves it holds.
+    pub fn len(&self) -> usize {
+        self.leaves
+    }
+
+    /// Whether it holds none.
+    pub fn is_empty(&self) -> bool {
+        self.leaves == 0
+    }
+
+    fn push(&mut self, node: &WideNode, lane: usize) -> bool {
+        if self.leaves == MAX_LEAVES {
+            return false;
+        }
+        let (k, slot) = (self.leaves / WIDTH, self.leaves % WIDTH);
+        let list = &mut self.nodes[k];
+        if slot == 0 {
+            *list = WideNode::EMPTY;
+        }
+        for axis in 0..3 {
+            list.min[axis][slot] = node.min[axis][lane];
+            list.max[axis][slot] = node.max[axis][lane];
+        }
+        list.first[slot] = node.first[lane];
+        list.count[slot] = node.count[lane];
+        list.valid |= 1 << slot;
+        self.leaves += 1;
+        true
+    }
+
+    /// Visits, in the walk's order, the listed leaves whose boxes the ray meets within `t_max`,
+    /// as [`Bvh::traverse_any_order`] does.
+    #[inline(always)]
+    pub fn traverse(&self, ray: &BoxRay, t_max: f32, mut leaf: impl FnMut(usize, usize) -> Visit) {
+        for node in &self.nodes[..self.leaves.div_ceil(WIDTH)] {
+            let (mut mask, _) = ray.hits4(node, t_max);
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let count = usize::from(node.count[lane]);
+                if let Visit::Stop = leaf(node.first[lane] as usize, count) {
+                    return;
+                }
+            }
+        }
+    }
+}
+
+impl Bvh {
+    /// Lists the leaves whose boxes may meet the shaft, in the order
+    /// [`Bvh::traverse_any_order`] visits leaves; `false` when there are more than
+    /// [`MAX_LEAVES`], or finding them takes too long, or the tree is a single leaf (which the
+    /// walk tests without a box).
+    pub fn gather(&self, shaft: &Shaft, stack: &mut TraversalStack, list: &mut LeafList) -> bool {
+        list.leaves = 0;
+        if self.single_leaf > 0 || self.nodes.is_empty() {
+            return false;
+        }
+        // Children met, as their node and lane: pushed in lane order and popped last first,
+        // as the walk does; a visit pushes at most four, so the walk's stack bound holds.
+        let stack = &mut stack.0;
+        let mut sp = 0;
+        let mut visits = 0;
+        let mut current = 0usize;
+        loop {
+            visits += 1;
+            if visits > MAX_VISITS {
+                return false;
+            }
+            let node = &self.nodes[current];
+            let mut mask = shaft.overlaps(node);
+            while mask != 0 {
+                let lane = mask.trailing_zeros();
+                mask &= mask - 1;
+                stack[sp] = Pending {
+                    first: current as u32,
+                    count: lane,
+                    enter: 0.0,
+                };
+                sp += 1;
+            }
+            loop {
+                if sp == 0 {
+                    return true;
+                }
+                sp -= 1;
+                let Pending { first, count, .. } = stack[sp];
+                let (node, lane) = (&self.nodes[first as usize], count as usize);
+                if node.count[lane] == 0 {
+                    current = node.first[lane] as usize;
+                    break;
+                }
+                if !list.push(node, lane) {
+                    return false;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rng(seed: u64) -> impl FnMut() -> f32 {
+        let mut s = seed;
+        move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        }
+    }
+
+    /// A field of small spheres' boxes, sparse enough that shafts hold a few leaves.
+    fn field(n: usize, next: &mut impl FnMut() -> f32) -> Vec<Aabb> {
+        (0..n)
+            .map(|_| {
+                let c = Vec3::new(
+                    next() * 200.0 - 100.0,
+                    next() * 10.0,
+                    next() * 200.0 - 100.0,
+                );
+                Aabb::of_sphere(c, 0.2 + next())
+            })
+            .collect()
+    }
+
+    /// The leaves the walk visits for a ray, in its order.
+    fn walked(bvh: &Bvh, ray: &BoxRay, t_max: f32) -> Vec<(usize, usize)> {
+        let mut seen = Vec::new();
+        bvh.traverse_any_order(ray, t_max, &mut TraversalStack::default(), |f, c| {
+            seen.push((f, c));
+            Visit::Continue(t_max)
+        });
+        seen
+    }
+
+    fn listed(list: &LeafList, ray: &BoxRay, t_max: f32) -> Vec<(usize, usize)> {
+        let mut seen = Vec::new();
+        list.traverse(ray, t_max, |f, c| {
+            seen.push((f, c));
+            Visit::Continue(t_max)
+        });
+        seen
+    }
+
+    /// Every leaf the walk visits whose box the ray's segment really meets (in f64, with a
+    /// margin) is listed, and the listed leaves come in the walk's order.
+    fn check(bvh: &Bvh, list: &LeafList, o: Vec3, d: Vec3, t_max: f32, boxes: &[Aabb]) {
+        let ray = BoxRay::new(o, d);
+        let walk = walked(bvh, &ray, t_max);
+        let from_list = listed(list, &ray, t_max);
+        // In the walk's order: the listed leaves the walk visits are a subsequence of it.
+        let common: Vec<_> = from_list.iter().filter(|l| walk.contains(l)).collect();
+        let mut at = 0;
+        for l in &common {
+            at += walk[at..].iter().position(|w| w == *l).expect("same order") + 1;
+        }
+        // Nothing the segment meets is left out.
+        let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
+        let end = if t_max.is_finite() {
+            f64::from(t_max)
+        } else {
+            1e9
+        };
+        for &(first, count) in &walk {
+            let meets = (first..first + count).any(|k| {
+                let i = bvh.order[k];
+                i != super::super::HOLE && segment_meets(o64, d64, end, boxes[i as usize])
+            });
+            if meets {
+                assert!(from_list.contains(&(first, count)), "leaf {first} left out");
+            }
+        }
+    }
+
+    /// Slab test in f64 of the segment `o + t·d`, `0 < t < end`, against a box.
+    fn segment_meets(o: DVec3, d: DVec3, end: f64, b: Aabb) -> bool {
+        let (mut t0, mut t1) = (0.0f64, end);
+        for a in 0..3 {
+            let (lo, hi) = (f64::from(b.min[a]), f64::from(b.max[a]));
+            if d[a] == 0.0 {
+                if o[a] < lo || o[a] > hi {
+                    return false;
+                }
+                continue;
+            }
+            let (mut n, mut f) = ((lo - o[a]) / d[a], (hi - o[a]) / d[a]);
+            if n > f {
+                std::mem::swap(&mut n, &mut f);
+            }
+            t0 = t0.max(n);
+            t1 = t1.min(f);
+        }
+        t0 <= t1
+    }
+
+    #[test]
+    fn a_point_lights_shaft_lists_every_leaf_its_rays_meet() {
+        let mut next = rng(0x1234_5678_9abc_def1);
+        let boxes = field(3000, &mut next);
+        let bvh = Bvh::build(&boxes).unwrap();
+        let mut list = LeafList::default();
+        let (mut gathered, mut tested) = (0, 0);
+        for _ in 0..300 {
+            let light = Vec3::new(next() * 100.0 - 50.0, 40.0 + next() * 40.0, next() * 100.0);
+            // A small patch of origins on the ground, as one batch of a tile's hits.
+            let corner = Vec3::new(next() * 180.0 - 90.0, 0.0, next() * 180.0 - 90.0);
+            let origins: Vec<Vec3> = (0..40)
+                .map(|_| corner + Vec3::new(next() * 2.0, next() * 0.5, next() * 2.0))
+                .collect();
+            let rays: Vec<(Vec3, Vec3, f32)> = origins
+                .iter()
+                .map(|&o| {
+                    let to = light - o;
+                    (o, to.normalize(), to.length() * (1.0 - 1.0 / 65536.0))
+                })
+                .collect();
+            let from = rays
+                .iter()
+                .fold(Aabb::EMPTY, |b, r| b.union(Aabb { min: r.0, max: r.0 }));
+            let to = rays.iter().fold(Aabb::EMPTY, |b, r| {
+                let e = r.0 + r.2 * r.1;
+                b.union(Aabb { min: e, max: e })
+            });
+            if !bvh.gather(
+                &Shaft::between(from, to),
+                &mut TraversalStack::default(),
+                &mut list,
+            ) {
+                continue;
+            }
+            gathered += 1;
+            for &(o, d, t) in &rays {
+                check(&bvh, &list, o, d, t, &boxes);
+                tested += 1;
+            }
+        }
+        // Most batches fit a list, and the lists cull: they hold far fewer than the tree's
+        // leaves.
+        assert!(
+            gathered > 200 && tested > 8000,
+            "{gathered} lists, {tested} rays"
+        );
+    }
+
+    #[test]
+    fn a_directional_lights_shaft_lists_every_leaf_its_rays_meet() {
+        let mut next = rng(0x0fed_cba9_8765_4321);
+        let boxes = field(3000, &mut next);
+        let bvh = Bvh::build(&boxes).unwrap();
+        let mut list = LeafList::default();
+        let mut gathered = 0;
+        for k in 0..300 {
+            let d = if k % 10 == 0 {
+                // Straight up: the sweep is along one axis.
+                Vec3::Y
+            } else {
+                Vec3::new(next() - 0.5, 1.0, next() - 0.5).normalize()
+            };
+            let corner = Vec3::new(next() * 180.0 - 90.0, 0.0, next() * 180.0 - 90.0);
+            let origins: Vec<Vec3> = (0..40)
+                .map(|_| corner + Vec3::new(next() * 2.0, next() * 0.5, next() * 2.0))
+                .collect();
+            let from = origins
+                .iter()
+                .fold(Aabb::EMPTY, |b, &o| b.union(Aabb { min: o, max: o }));
+            if !bvh.gather(
+                &Shaft::along(from, d),
+                &mut TraversalStack::default(),
+                &mut list,
+            ) {
+                continue;
+            }
+            gathered += 1;
+            for &o in &origins {
+                check(&bvh, &list, o, d, f32::INFINITY, &boxes);
+            }
+        }
+        assert!(gathered > 200, "{gathered} lists");
+    }
+
+    /// A shaft over the whole scene lists too much, and the tree is walked instead.
+    #[test]
+    fn a_wide_shaft_gives_up() {
+        let mut next = rng(7);
+        let boxes = field(3000, &mut next);
+        let bvh = Bvh::build(&boxes).unwrap();
+        let all = boxes.iter().fold(Aabb::EMPTY, |a, &b| a.union(b));
+        let light = Aabb {
+            min: Vec3::splat(500.0),
+            max: Vec3::splat(500.0),
+        };
+        assert!(!bvh.gather(
+            &Shaft::between(all, light),
+            &mut TraversalStack::default(),
+            &mut LeafList::default()
+        ));
+    }
+}
