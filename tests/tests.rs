@@ -8,6 +8,7 @@ mod docs;
 mod fmt;
 mod hard;
 mod language;
+mod lists;
 mod lsp;
 mod nff;
 mod numerics;

@@ -72,10 +72,17 @@ impl PinholeCamera {
     #[inline]
     pub fn direction_unnormalized(&self, x: u32, y: u32, sample: u32) -> DVec3 {
         let (ox, oy) = sample_offset(sample);
+        self.toward(f64::from(x) + ox, f64::from(y) + oy)
+    }
+
+    /// The direction through the point `(x, y)` of the image, in pixels from its top-left
+    /// corner, at unit distance along `forward`.
+    #[inline]
+    pub fn toward(&self, x: f64, y: f64) -> DVec3 {
         // Screen coordinates at unit distance: x in [−aspect, aspect] to the right, y in
         // [−1, 1] upwards, both scaled by tan(fov/2); pixels are square (pitch 2/height).
-        let u = ((f64::from(x) + ox) * self.sy - self.aspect) * self.tan_half;
-        let v = (1.0 - (f64::from(y) + oy) * self.sy) * self.tan_half;
+        let u = (x * self.sy - self.aspect) * self.tan_half;
+        let v = (1.0 - y * self.sy) * self.tan_half;
         self.forward + u * self.right + v * self.up
     }
 }

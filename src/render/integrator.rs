@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use glam::Vec3;
 
 use super::adaptive::AdaptiveTile;
-use super::bvh::TraversalStack;
+use super::bvh::{Frustum, LeafList, TraversalStack};
 use super::film::{Film, TileSums};
 use super::media::MediaStack;
 use super::optics::{reflect, refract};
@@ -219,6 +219,9 @@ struct Worker<'a> {
     blockers: Vec<u32>,
     /// The current batch of light rays' shafts.
     shafts: Shafts,
+    /// The leaves in the current tile's frustum, for its eye rays, when `eye_listed`.
+    eye_list: LeafList,
+    eye_listed: bool,
     stats: RayStats,
     /// Rays traced but not yet added to the shared count.
     unreported: u64,
@@ -252,6 +255,8 @@ impl<'a> Worker<'a> {
             stack: TraversalStack::default(),
             blockers: vec![NO_OBJECT; scene.lights.len()],
             shafts: Shafts::new(scene),
+            eye_list: LeafList::default(),
+            eye_listed: false,
             stats: RayStats::default(),
             unreported: 0,
             since_progress: 0,
@@ -272,6 +277,7 @@ impl<'a> Worker<'a> {
         }
         self.tile = tile;
         self.stats = RayStats::default();
+        self.eye_listed = self.gather_eye_leaves(tile);
         let pixels = (tile.w * tile.h) as usize;
         self.adaptive_tile = self.scene.adaptive > 0.0 && self.samples > 1;
         if self.adaptive_tile {
@@ -405,6 +411,31 @@ impl<'a> Worker<'a> {
         Ok(())
     }
 
+    /// Lists the leaves in the frustum of the tile's eye rays, the ring of pixels around it
+    /// included (adaptive sampling traces their centres); `false` where the tree is walked.
+    fn gather_eye_leaves(&mut self, tile: Tile) -> bool {
+        let scene = self.scene;
+        // A tree of one node is walked as cheaply as a list of its leaves.
+        if scene.bvh.node_count() < 2 {
+            return false;
+        }
+        let (x0, y0) = (f64::from(tile.x0) - 1.0, f64::from(tile.y0) - 1.0);
+        let (x1, y1) = (
+            f64::from(tile.x0 + tile.w) + 1.0,
+            f64::from(tile.y0 + tile.h) + 1.0,
+        );
+        let camera = &scene.camera;
+        let frustum = Frustum::through([
+            camera.toward(x0, y0),
+            camera.toward(x1, y0),
+            camera.toward(x1, y1),
+            camera.toward(x0, y1),
+        ]);
+        scene
+            .bvh
+            .gather_frustum(&frustum, &mut self.stack, &mut self.eye_list)
+    }
+
     /// The eye ray of one sample.
     fn eye_ray(&self, e: EyeSample) -> ObjectRay {
         // Normalised in f32, which is cheaper than an f64 square root and division per eye ray.
@@ -464,7 +495,13 @@ impl<'a> Worker<'a> {
     fn trace_object(&mut self, ray: ObjectRay) {
         self.count_ray();
         let scene = self.scene;
-        let Some(hit) = scene.closest_hit_with(ray.o, ray.d, &mut self.stack) else {
+        // Eye rays (all from this tile) test the tile's leaves where it has a list.
+        let hit = if ray.depth == 0 && self.eye_listed {
+            scene.closest_hit_listed(ray.o, ray.d, &self.eye_list)
+        } else {
+            scene.closest_hit_with(ray.o, ray.d, &mut self.stack)
+        };
+        let Some(hit) = hit else {
             self.sums.add(ray.pixel, ray.w * scene.background);
             return;
         };

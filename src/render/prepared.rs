@@ -444,6 +444,22 @@ impl PreparedScene {
     /// [`PreparedScene::closest_hit`] with a caller-kept traversal stack.
     #[inline(always)]
     pub fn closest_hit_with(&self, o: Vec3, d: Vec3, stack: &mut TraversalStack) -> Option<Hit> {
+        self.closest_hit_by(o, d, Walk::Tree(stack))
+    }
+
+    /// [`PreparedScene::closest_hit_with`] testing only the leaves of `list`, which
+    /// [`Bvh::gather_frustum`] made for a frustum holding the ray: the same hit, since the
+    /// nearest hit with ties broken by slot does not depend on the order leaves are visited in.
+    #[inline(always)]
+    pub fn closest_hit_listed(&self, o: Vec3, d: Vec3, list: &LeafList) -> Option<Hit> {
+        self.closest_hit_by(o, d, Walk::Listed(list))
+    }
+
+    /// The nearest hit: the least `t`, a plane before a sphere at the same `t` (planes are
+    /// tested first) and of two spheres the lower slot, so that the answer is the same in any
+    /// order of visiting the leaves.
+    #[inline(always)]
+    fn closest_hit_by(&self, o: Vec3, d: Vec3, walk: Walk<'_>) -> Option<Hit> {
         if !finite_ray(o, d) {
             return None;
         }
@@ -460,32 +476,36 @@ impl PreparedScene {
                 });
             }
         }
+        // The lowest sphere slot that may still win a tie at `t_max`: none while a plane holds it.
+        let mut tie_below = if best.is_some() { 0 } else { u32::MAX };
         let s = &self.spheres;
         let ray = BoxRay::new(o, d);
         let group_ray = GroupRay::new(o, d);
-        self.bvh
+        walk.visit_nearest(
+            &self.bvh,
+            &ray,
+            round_up_f32(t_max),
             // Inlined into the walk: as a call, the leaf test would reload the ray from memory and
             // the walk would spill its registers around it.
-            .traverse(
-                &ray,
-                t_max as f32,
-                stack,
-                #[inline(always)]
-                |first, count| {
-                    for i in s.candidates(&group_ray, first, count) {
-                        let (c, r) = s.center_radius(i);
-                        if let Some(t) = sphere::nearest(o64, d64, c, r, t_max) {
-                            t_max = t;
-                            best = Some(Hit {
-                                t,
-                                object: i as u32,
-                            });
-                        }
+            #[inline(always)]
+            |first, count| {
+                for i in s.candidates(&group_ray, first, count) {
+                    let (c, r) = s.center_radius(i);
+                    if let Some(t) = sphere::nearest_within(o64, d64, c, r, t_max)
+                        && (t < t_max || (i as u32) < tie_below)
+                    {
+                        t_max = t;
+                        tie_below = i as u32;
+                        best = Some(Hit {
+                            t,
+                            object: i as u32,
+                        });
                     }
-                    // Boxes are tested in f32: round the limit up so a closer hit is never pruned.
-                    Visit::Continue(round_up_f32(t_max))
-                },
-            );
+                }
+                // Boxes are tested in f32: round the limit up so a closer hit is never pruned.
+                Visit::Continue(round_up_f32(t_max))
+            },
+        );
         best
     }
 
@@ -660,6 +680,21 @@ enum Walk<'a> {
 }
 
 impl Walk<'_> {
+    /// Visits the leaves the ray meets within the limit, the tree's near to far.
+    #[inline(always)]
+    fn visit_nearest(
+        self,
+        bvh: &Bvh,
+        ray: &BoxRay,
+        t_max: f32,
+        leaf: impl FnMut(usize, usize) -> Visit,
+    ) {
+        match self {
+            Walk::Tree(stack) => bvh.traverse(ray, t_max, stack, leaf),
+            Walk::Listed(list) => list.traverse(ray, t_max, leaf),
+        }
+    }
+
     /// Visits the leaves the ray meets within `t_max`, in the tree walk's order.
     #[inline(always)]
     fn visit(self, bvh: &Bvh, ray: &BoxRay, t_max: f32, leaf: impl FnMut(usize, usize) -> Visit) {

@@ -49,6 +49,20 @@ pub fn nearest(o: DVec3, d: DVec3, center: DVec3, radius: f64, t_max: f64) -> Op
     }
 }
 
+/// The nearest root in `(0, t_max]`: [`nearest`], with a root at `t_max` itself, so that the
+/// caller can break a tie.
+#[inline(always)]
+pub fn nearest_within(o: DVec3, d: DVec3, center: DVec3, radius: f64, t_max: f64) -> Option<f64> {
+    let (t0, t1) = roots(o, d, center, radius)?;
+    if t0 > 0.0 && t0 <= t_max {
+        Some(t0)
+    } else if t1 > 0.0 && t1 <= t_max {
+        Some(t1)
+    } else {
+        None
+    }
+}
+
 /// Whether the segment `(0, t_max)` of the ray crosses the sphere's surface at least once: the
 /// shadow-ray test, which needs no root, so it takes neither a square root nor a division.
 ///

@@ -11,10 +11,14 @@
 //! lengths, so the tree of a scene scaled by 2^k is the same tree.
 
 mod build;
+mod frustum;
+mod list;
 mod refit;
 mod shaft;
 
-pub use shaft::{LeafList, Shaft};
+pub use frustum::Frustum;
+pub use list::LeafList;
+pub use shaft::Shaft;
 
 use glam::{DVec3, Vec3, Vec3A, Vec4};
 

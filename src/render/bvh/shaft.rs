@@ -21,16 +21,11 @@
 
 use glam::{DVec2, DVec3, Vec3, Vec4};
 
-use super::{Aabb, BoxRay, Bvh, Pending, TraversalStack, Visit, WIDTH, WideNode};
+use super::{Aabb, WideNode};
 use crate::render::sphere::gamma32;
 
-/// Most leaves in a list: past it the walk, which culls by the ray's own box tests, costs less
-/// than testing every leaf's box.
-pub const MAX_LEAVES: usize = 16;
-/// Most nodes the gathering visits before it gives up (a region that meets many boxes).
-const MAX_VISITS: usize = 48;
-/// Lines per region: at most two outline lines in each of the three coordinate planes for two
-/// boxes, or a swept box; a few more for ties between corners.
+/// Lines per region: in each of the three coordinate planes, at most one slanted edge per
+/// corner kind for two boxes (four), or two for a swept box.
 const MAX_LINES: usize = 12;
 /// How far the region is widened, relative to its largest coordinate.
 const WIDEN: f64 = 1.0 / 16384.0;
@@ -53,22 +48,6 @@ pub struct Shaft {
     hi: Vec4,
     lines: [Line; MAX_LINES],
     count: usize,
-}
-
-/// The leaves of a region, four to a node in the order the walk would visit them.
-#[derive(Clone, Debug)]
-pub struct LeafList {
-    nodes: [WideNode; MAX_LEAVES / WIDTH],
-    leaves: usize,
-}
-
-impl Default for LeafList {
-    fn default() -> Self {
-        LeafList {
-            nodes: [WideNode::EMPTY; MAX_LEAVES / WIDTH],
-            leaves: 0,
-        }
-    }
 }
 
 impl Shaft {
@@ -194,7 +173,7 @@ impl Shaft {
 
     /// Which of the node's four boxes may meet the region (bit `i` for lane `i`).
     #[inline]
-    fn overlaps(&self, node: &WideNode) -> u32 {
+    pub(super) fn overlaps(&self, node: &WideNode) -> u32 {
         let lane = |v: Vec4, axis: usize| Vec4::splat(v[axis]);
         let mut out = Vec4::ZERO.cmpne(Vec4::ZERO);
         for axis in 0..3 {
@@ -241,109 +220,9 @@ fn round_up(x: f64) -> f32 {
     if f64::from(f) < x { f.next_up() } else { f }
 }
 
-impl LeafList {
-    /// How many leaves it holds.
-    pub fn len(&self) -> usize {
-        self.leaves
-    }
-
-    /// Whether it holds none.
-    pub fn is_empty(&self) -> bool {
-        self.leaves == 0
-    }
-
-    fn push(&mut self, node: &WideNode, lane: usize) -> bool {
-        if self.leaves == MAX_LEAVES {
-            return false;
-        }
-        let (k, slot) = (self.leaves / WIDTH, self.leaves % WIDTH);
-        let list = &mut self.nodes[k];
-        if slot == 0 {
-            *list = WideNode::EMPTY;
-        }
-        for axis in 0..3 {
-            list.min[axis][slot] = node.min[axis][lane];
-            list.max[axis][slot] = node.max[axis][lane];
-        }
-        list.first[slot] = node.first[lane];
-        list.count[slot] = node.count[lane];
-        list.valid |= 1 << slot;
-        self.leaves += 1;
-        true
-    }
-
-    /// Visits, in the walk's order, the listed leaves whose boxes the ray meets within `t_max`,
-    /// as [`Bvh::traverse_any_order`] does.
-    #[inline(always)]
-    pub fn traverse(&self, ray: &BoxRay, t_max: f32, mut leaf: impl FnMut(usize, usize) -> Visit) {
-        for node in &self.nodes[..self.leaves.div_ceil(WIDTH)] {
-            let (mut mask, _) = ray.hits4(node, t_max);
-            while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                let count = usize::from(node.count[lane]);
-                if let Visit::Stop = leaf(node.first[lane] as usize, count) {
-                    return;
-                }
-            }
-        }
-    }
-}
-
-impl Bvh {
-    /// Lists the leaves whose boxes may meet the shaft, in the order
-    /// [`Bvh::traverse_any_order`] visits leaves; `false` when there are more than
-    /// [`MAX_LEAVES`], or finding them takes too long, or the tree is a single leaf (which the
-    /// walk tests without a box).
-    pub fn gather(&self, shaft: &Shaft, stack: &mut TraversalStack, list: &mut LeafList) -> bool {
-        list.leaves = 0;
-        if self.single_leaf > 0 || self.nodes.is_empty() {
-            return false;
-        }
-        // Children met, as their node and lane: pushed in lane order and popped last first,
-        // as the walk does; a visit pushes at most four, so the walk's stack bound holds.
-        let stack = &mut stack.0;
-        let mut sp = 0;
-        let mut visits = 0;
-        let mut current = 0usize;
-        loop {
-            visits += 1;
-            if visits > MAX_VISITS {
-                return false;
-            }
-            let node = &self.nodes[current];
-            let mut mask = shaft.overlaps(node);
-            while mask != 0 {
-                let lane = mask.trailing_zeros();
-                mask &= mask - 1;
-                stack[sp] = Pending {
-                    first: current as u32,
-                    count: lane,
-                    enter: 0.0,
-                };
-                sp += 1;
-            }
-            loop {
-                if sp == 0 {
-                    return true;
-                }
-                sp -= 1;
-                let Pending { first, count, .. } = stack[sp];
-                let (node, lane) = (&self.nodes[first as usize], count as usize);
-                if node.count[lane] == 0 {
-                    current = node.first[lane] as usize;
-                    break;
-                }
-                if !list.push(node, lane) {
-                    return false;
-                }
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::{BoxRay, Bvh, LeafList, TraversalStack, Visit};
     use super::*;
 
     fn rng(seed: u64) -> impl FnMut() -> f32 {
