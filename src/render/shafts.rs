@@ -10,7 +10,7 @@ use super::prepared::PreparedScene;
 
 /// Lights up to which batches are given shafts: each costs a pass over the batch's rays and a
 /// gathering per batch, which many lights would not repay.
-pub const MAX_LIGHTS: usize = 8;
+pub const SHAFT_LIGHTS: usize = 8;
 /// Light rays a batch: consecutive rays come from neighbouring pixels, so a batch's origins
 /// are close together and its shafts narrow.
 pub const BATCH: usize = 256;
@@ -48,11 +48,11 @@ pub struct Shafts {
 
 impl Shafts {
     /// Shafts for a scene's light rays, or none where they would not pay: more than
-    /// [`MAX_LIGHTS`] lights, or a tree of one leaf (tested without a box anyway).
+    /// [`SHAFT_LIGHTS`] lights, or a tree of one node (walked as cheaply as a list of its
+    /// leaves).
     pub fn new(scene: &PreparedScene) -> Shafts {
         let n = scene.lights.len();
-        // A tree of one node is walked as cheaply as a list of its leaves.
-        if !scene.shadows || n > MAX_LIGHTS || scene.bvh.node_count() < 2 {
+        if !scene.shadows || n > SHAFT_LIGHTS || scene.bvh.node_count() < 2 {
             return Shafts::default();
         }
         Shafts {

@@ -39,14 +39,8 @@ pub fn roots(o: DVec3, d: DVec3, center: DVec3, radius: f64) -> Option<(f64, f64
 /// The nearest root in `(0, t_max)`, strictly positive.
 #[inline(always)]
 pub fn nearest(o: DVec3, d: DVec3, center: DVec3, radius: f64, t_max: f64) -> Option<f64> {
-    let (t0, t1) = roots(o, d, center, radius)?;
-    if t0 > 0.0 && t0 < t_max {
-        Some(t0)
-    } else if t1 > 0.0 && t1 < t_max {
-        Some(t1)
-    } else {
-        None
-    }
+    // The far root is not below the near one, so a near root at `t_max` leaves none below it.
+    nearest_within(o, d, center, radius, t_max).filter(|&t| t < t_max)
 }
 
 /// The nearest root in `(0, t_max]`: [`nearest`], with a root at `t_max` itself, so that the
