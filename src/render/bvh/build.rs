@@ -445,12 +445,13 @@ fn sah_split(
     // Two sets, for even and odd items, merged after: consecutive primitives often fall in
     // one bin, and a single set would chain each update on the one before through memory.
     let mut sets = [[Summary::EMPTY; BINS]; 2];
-    // The doubled centroid's bin, as in `Summary::add`; `as` saturates, so the largest
-    // centroid, at exactly BINS, and any rounding past it land in the last bin.
+    // The doubled centroid's bin, as in `Summary::add`: the largest centroid, at exactly
+    // BINS, and any rounding past it land in the last bin. Clamped in f32 (NaN to the first
+    // bin, as a saturating `as` would put it), so that the conversion needs no range checks.
     let scale = BINS as f32 / extent;
     let bin_of = |p: &Prim| {
         let c = p.bounds.min[axis] + p.bounds.max[axis];
-        (((c - cmin) * scale) as usize).min(BINS - 1)
+        ((c - cmin) * scale).max(0.0).min((BINS - 1) as f32) as usize
     };
     let pairs = work
         .items
