@@ -362,14 +362,18 @@ impl BinaryTree {
     fn collapse(&self, b: usize, wide: &mut Vec<WideNode>) -> u32 {
         let index = wide.len();
         wide.push(WideNode::EMPTY);
-        let mut kids: Vec<usize> = if self.0[b].count > 0 {
-            vec![b]
+        // At most four children, in order: an array, not a vector allocated per node.
+        let mut kids = [0usize; WIDTH];
+        let mut len = if self.0[b].count > 0 {
+            kids[0] = b;
+            1
         } else {
-            self.children(b).to_vec()
+            kids[..2].copy_from_slice(&self.children(b));
+            2
         };
-        while kids.len() < WIDTH {
+        while len < WIDTH {
             let mut open: Option<(usize, f64)> = None;
-            for (pos, &k) in kids.iter().enumerate() {
+            for (pos, &k) in kids[..len].iter().enumerate() {
                 let area = self.0[k].bounds.area();
                 if self.0[k].count == 0 && open.is_none_or(|(_, best)| area > best) {
                     open = Some((pos, area));
@@ -379,11 +383,12 @@ impl BinaryTree {
                 break;
             };
             let [a, c] = self.children(kids[pos]);
-            kids[pos] = a;
-            kids.insert(pos + 1, c);
+            kids.copy_within(pos + 1..len, pos + 2);
+            (kids[pos], kids[pos + 1]) = (a, c);
+            len += 1;
         }
         let mut node = WideNode::EMPTY;
-        for (lane, &k) in kids.iter().enumerate() {
+        for (lane, &k) in kids[..len].iter().enumerate() {
             let child = self.0[k];
             for axis in 0..3 {
                 node.min[axis][lane] = child.bounds.min[axis];
