@@ -249,6 +249,19 @@ mod tests {
             .collect()
     }
 
+    /// Forty origins on a small patch of the ground, as one batch of a tile's hits.
+    fn patch(next: &mut impl FnMut() -> f32) -> Vec<Vec3> {
+        let corner = Vec3::new(next() * 180.0 - 90.0, 0.0, next() * 180.0 - 90.0);
+        (0..40)
+            .map(|_| corner + Vec3::new(next() * 2.0, next() * 0.5, next() * 2.0))
+            .collect()
+    }
+
+    /// The box of some points.
+    fn bound(points: impl Iterator<Item = Vec3>) -> Aabb {
+        points.fold(Aabb::EMPTY, |b, p| b.union(Aabb { min: p, max: p }))
+    }
+
     /// The leaves the walk visits for a ray, in its order.
     fn walked(bvh: &Bvh, ray: &BoxRay, t_max: f32) -> Vec<(usize, usize)> {
         let mut seen = Vec::new();
@@ -328,11 +341,7 @@ mod tests {
         let (mut gathered, mut tested) = (0, 0);
         for _ in 0..300 {
             let light = Vec3::new(next() * 100.0 - 50.0, 40.0 + next() * 40.0, next() * 100.0);
-            // A small patch of origins on the ground, as one batch of a tile's hits.
-            let corner = Vec3::new(next() * 180.0 - 90.0, 0.0, next() * 180.0 - 90.0);
-            let origins: Vec<Vec3> = (0..40)
-                .map(|_| corner + Vec3::new(next() * 2.0, next() * 0.5, next() * 2.0))
-                .collect();
+            let origins = patch(&mut next);
             let rays: Vec<(Vec3, Vec3, f32)> = origins
                 .iter()
                 .map(|&o| {
@@ -340,13 +349,8 @@ mod tests {
                     (o, to.normalize(), to.length() * (1.0 - 1.0 / 65536.0))
                 })
                 .collect();
-            let from = rays
-                .iter()
-                .fold(Aabb::EMPTY, |b, r| b.union(Aabb { min: r.0, max: r.0 }));
-            let to = rays.iter().fold(Aabb::EMPTY, |b, r| {
-                let e = r.0 + r.2 * r.1;
-                b.union(Aabb { min: e, max: e })
-            });
+            let from = bound(rays.iter().map(|r| r.0));
+            let to = bound(rays.iter().map(|r| r.0 + r.2 * r.1));
             if !bvh.gather(
                 &Shaft::between(from, to),
                 &mut TraversalStack::default(),
@@ -360,8 +364,7 @@ mod tests {
                 tested += 1;
             }
         }
-        // Most batches fit a list, and the lists cull: they hold far fewer than the tree's
-        // leaves.
+        // Most batches fit a list (of at most 16 of the tree's 750 leaves).
         assert!(
             gathered > 200 && tested > 8000,
             "{gathered} lists, {tested} rays"
@@ -382,13 +385,8 @@ mod tests {
             } else {
                 Vec3::new(next() - 0.5, 1.0, next() - 0.5).normalize()
             };
-            let corner = Vec3::new(next() * 180.0 - 90.0, 0.0, next() * 180.0 - 90.0);
-            let origins: Vec<Vec3> = (0..40)
-                .map(|_| corner + Vec3::new(next() * 2.0, next() * 0.5, next() * 2.0))
-                .collect();
-            let from = origins
-                .iter()
-                .fold(Aabb::EMPTY, |b, &o| b.union(Aabb { min: o, max: o }));
+            let origins = patch(&mut next);
+            let from = bound(origins.iter().copied());
             if !bvh.gather(
                 &Shaft::along(from, d),
                 &mut TraversalStack::default(),
