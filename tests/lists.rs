@@ -3,7 +3,7 @@
 
 use glam::{DVec3, Vec3};
 use rayq::render::bvh::{Aabb, Frustum, LeafList, Shaft, TraversalStack};
-use rayq::render::prepared::{NO_OBJECT, PreparedScene, Shadow};
+use rayq::render::prepared::{NO_OBJECT, PreparedScene, Shadow, Walk};
 use rayq::scene::{Material, Plane, Sphere};
 
 use crate::scenes::{add_material, empty};
@@ -114,13 +114,13 @@ fn a_shafts_list_gives_the_walks_answer() {
                     &mut stack,
                     &mut walk_cache,
                 );
-                let from_list = prepared.transmittance_listed(
+                let from_list = prepared.transmittance_by(
                     o,
                     d,
                     t_max,
                     w_max,
                     NO_OBJECT,
-                    &list,
+                    Walk::Listed(&list),
                     &mut list_cache,
                 );
                 assert_eq!(from_list, walked, "patch {patch}, ray from {o}");
@@ -216,7 +216,7 @@ fn a_tiles_list_gives_the_walks_nearest_hit() {
                             .as_vec3()
                             .normalize();
                         let walked = prepared.closest_hit_with(Vec3::ZERO, d, &mut stack);
-                        let listed = prepared.closest_hit_listed(Vec3::ZERO, d, &list);
+                        let listed = prepared.closest_hit_by(Vec3::ZERO, d, Walk::Listed(&list));
                         assert_eq!(listed, walked, "pixel {x},{y} sample {sample}");
                         let Some(hit) = walked else { continue };
                         if prepared.is_plane(hit.object) {

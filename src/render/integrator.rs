@@ -21,7 +21,7 @@ use super::bvh::{Frustum, LeafList, TraversalStack};
 use super::film::{Film, TileSums};
 use super::media::MediaStack;
 use super::optics::{reflect, refract};
-use super::prepared::{NO_OBJECT, PreparedScene, Shadow};
+use super::prepared::{NO_OBJECT, PreparedScene, Shadow, Walk};
 use super::queue::RingQueue;
 use super::region::Region;
 use super::shafts::{ShadowRay, Shafts};
@@ -415,10 +415,6 @@ impl<'a> Worker<'a> {
     /// included (adaptive sampling traces their centres); `false` where the tree is walked.
     fn gather_eye_leaves(&mut self, tile: Tile) -> bool {
         let scene = self.scene;
-        // A tree of one node is walked as cheaply as a list of its leaves.
-        if scene.bvh.node_count() < 2 {
-            return false;
-        }
         let (x0, y0) = (f64::from(tile.x0) - 1.0, f64::from(tile.y0) - 1.0);
         let (x1, y1) = (
             f64::from(tile.x0 + tile.w) + 1.0,
@@ -496,12 +492,12 @@ impl<'a> Worker<'a> {
         self.count_ray();
         let scene = self.scene;
         // Eye rays (all from this tile) test the tile's leaves where it has a list.
-        let hit = if ray.depth == 0 && self.eye_listed {
-            scene.closest_hit_listed(ray.o, ray.d, &self.eye_list)
+        let walk = if ray.depth == 0 && self.eye_listed {
+            Walk::Listed(&self.eye_list)
         } else {
-            scene.closest_hit_with(ray.o, ray.d, &mut self.stack)
+            Walk::Tree(&mut self.stack)
         };
-        let Some(hit) = hit else {
+        let Some(hit) = scene.closest_hit_by(ray.o, ray.d, walk) else {
             self.sums.add(ray.pixel, ray.w * scene.background);
             return;
         };
@@ -703,16 +699,12 @@ impl<'a> Worker<'a> {
             for ray in batch {
                 traced += 1;
                 let blocker = &mut blockers[ray.light as usize];
-                let (o, d, t_max, w_max) = (ray.o, ray.d, ray.t_max, ray.w_max);
-                let shadow = match shafts.list(ray.light) {
-                    Some(list) => {
-                        scene.transmittance_listed(o, d, t_max, w_max, ray.leaving, list, blocker)
-                    }
-                    None => {
-                        scene.transmittance_with(o, d, t_max, w_max, ray.leaving, stack, blocker)
-                    }
+                let walk = match shafts.list(ray.light) {
+                    Some(list) => Walk::Listed(list),
+                    None => Walk::Tree(&mut *stack),
                 };
-                match shadow {
+                let (o, d, t_max, w_max) = (ray.o, ray.d, ray.t_max, ray.w_max);
+                match scene.transmittance_by(o, d, t_max, w_max, ray.leaving, walk, blocker) {
                     Shadow::Clear(t) => sums.add(ray.pixel, t * ray.contribution),
                     Shadow::Blocked => stats.blocked += 1,
                 }

@@ -8,7 +8,7 @@
 use glam::{DVec3, Vec3, Vec3A, Vec4};
 use rayon::prelude::*;
 
-use super::bvh::{Aabb, BoxRay, Bvh, GROUP, HOLE, LeafList, TraversalStack, Visit};
+use super::bvh::{Aabb, BoxRay, Bvh, GROUP, HOLE, LeafList, TraversalStack, Visit, round_up_f32};
 use super::camera::PinholeCamera;
 use super::film::{OutOfMemory, try_buffer};
 use super::light::{Exponent, PreparedLight};
@@ -447,19 +447,12 @@ impl PreparedScene {
         self.closest_hit_by(o, d, Walk::Tree(stack))
     }
 
-    /// [`PreparedScene::closest_hit_with`] testing only the leaves of `list`, which
-    /// [`Bvh::gather_frustum`] made for a frustum holding the ray: the same hit, since the
-    /// nearest hit with ties broken by slot does not depend on the order leaves are visited in.
+    /// The nearest hit, the leaves found by `walk`: the least `t`, a plane before a sphere at
+    /// the same `t` (planes are tested first) and of two spheres the lower slot, so that the
+    /// answer is the same in any order of visiting the leaves — a frustum's list
+    /// ([`Bvh::gather_frustum`]) gives the tree's hit.
     #[inline(always)]
-    pub fn closest_hit_listed(&self, o: Vec3, d: Vec3, list: &LeafList) -> Option<Hit> {
-        self.closest_hit_by(o, d, Walk::Listed(list))
-    }
-
-    /// The nearest hit: the least `t`, a plane before a sphere at the same `t` (planes are
-    /// tested first) and of two spheres the lower slot, so that the answer is the same in any
-    /// order of visiting the leaves.
-    #[inline(always)]
-    fn closest_hit_by(&self, o: Vec3, d: Vec3, walk: Walk<'_>) -> Option<Hit> {
+    pub fn closest_hit_by(&self, o: Vec3, d: Vec3, walk: Walk<'_>) -> Option<Hit> {
         if !finite_ray(o, d) {
             return None;
         }
@@ -564,27 +557,11 @@ impl PreparedScene {
         self.transmittance_by(o, d, t_max, w_max, leaving, Walk::Tree(stack), blocker)
     }
 
-    /// [`PreparedScene::transmittance_with`] testing only the leaves of `list`, which
-    /// [`Bvh::gather`] made for a shaft holding the ray: the same answer, bit for bit (see
-    /// `bvh/shaft.rs`).
+    /// [`PreparedScene::transmittance_with`], the leaves found by `walk`: a shaft's list
+    /// ([`Bvh::gather`]) gives the tree's answer, bit for bit (see `bvh/list.rs`).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub fn transmittance_listed(
-        &self,
-        o: Vec3,
-        d: Vec3,
-        t_max: f32,
-        w_max: f32,
-        leaving: u32,
-        list: &LeafList,
-        blocker: &mut u32,
-    ) -> Shadow {
-        self.transmittance_by(o, d, t_max, w_max, leaving, Walk::Listed(list), blocker)
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn transmittance_by(
+    pub fn transmittance_by(
         &self,
         o: Vec3,
         d: Vec3,
@@ -671,11 +648,11 @@ impl PreparedScene {
     }
 }
 
-/// How a light ray finds the leaves it may cross.
-enum Walk<'a> {
-    /// The whole tree, from the root.
+/// How a ray finds the leaves it may meet.
+pub enum Walk<'a> {
+    /// The whole tree, from the root, with a caller-kept stack.
     Tree(&'a mut TraversalStack),
-    /// A shaft's leaves.
+    /// The leaves of a list gathered for a region holding the ray (a shaft, a frustum).
     Listed(&'a LeafList),
 }
 
@@ -736,11 +713,4 @@ impl Iterator for Lanes {
         self.mask &= self.mask - 1;
         Some(self.first + lane)
     }
-}
-
-/// The smallest f32 not below `x` (infinity stays infinity).
-#[inline]
-fn round_up_f32(x: f64) -> f32 {
-    let f = x as f32;
-    if f64::from(f) < x { f.next_up() } else { f }
 }

@@ -38,15 +38,6 @@ impl<T> RingQueue<T> {
         self.items.pop_front()
     }
 
-    /// Hands every waiting item to `each`, front to back, by reference, and empties the queue:
-    /// the same order as popping them one by one, without moving each out.
-    #[inline]
-    pub fn drain_each(&mut self, mut each: impl FnMut(&T)) {
-        let (front, back) = self.items.as_slices();
-        front.iter().chain(back).for_each(&mut each);
-        self.items.clear();
-    }
-
     /// Hands every waiting item to `each` in front-to-back runs of at most `n` (at least 1),
     /// and empties the queue.
     #[inline]
@@ -101,15 +92,17 @@ mod tests {
             assert!(q.is_empty());
         }
         assert_eq!(q.capacity(), 3);
-        // Draining sees the items in FIFO order across the wrap, and empties the queue.
+        // Draining sees the items in FIFO order across the wrap, in runs of at most the length
+        // asked for, and empties the queue.
         q.push(1).unwrap();
         q.push(2).unwrap();
         assert_eq!(q.pop(), Some(1));
         q.push(3).unwrap();
         q.push(4).unwrap();
-        let mut seen = Vec::new();
-        q.drain_each(|&x| seen.push(x));
-        assert_eq!(seen, [2, 3, 4]);
+        let mut runs = Vec::new();
+        q.drain_runs(2, |run| runs.push(run.to_vec()));
+        assert_eq!(runs.concat(), [2, 3, 4]);
+        assert!(runs.iter().all(|run| run.len() <= 2));
         assert!(q.is_empty());
     }
 }

@@ -52,7 +52,7 @@ impl Shafts {
     /// leaves).
     pub fn new(scene: &PreparedScene) -> Shafts {
         let n = scene.lights.len();
-        if !scene.shadows || n > SHAFT_LIGHTS || scene.bvh.node_count() < 2 {
+        if !scene.shadows || n > SHAFT_LIGHTS || !scene.bvh.has_inner_nodes() {
             return Shafts::default();
         }
         Shafts {

@@ -29,16 +29,6 @@ impl Default for LeafList {
 }
 
 impl LeafList {
-    /// How many leaves it holds.
-    pub fn len(&self) -> usize {
-        self.leaves
-    }
-
-    /// Whether it holds none.
-    pub fn is_empty(&self) -> bool {
-        self.leaves == 0
-    }
-
     fn push(&mut self, node: &WideNode, lane: usize) -> bool {
         if self.leaves == MAX_LEAVES {
             return false;
@@ -98,8 +88,8 @@ impl Bvh {
 
     /// Lists the leaves whose boxes `overlaps` keeps (a lane mask per node, conservative), in
     /// the order [`Bvh::traverse_any_order`] visits leaves; `false` when there are more than
-    /// [`MAX_LEAVES`], or finding them takes too long, or the tree is a single leaf (which the
-    /// walk tests without a box).
+    /// [`MAX_LEAVES`], or finding them takes too long, or a list would save nothing
+    /// ([`Bvh::has_inner_nodes`]).
     fn gather_where(
         &self,
         overlaps: impl Fn(&WideNode) -> u32,
@@ -107,7 +97,7 @@ impl Bvh {
         list: &mut LeafList,
     ) -> bool {
         list.leaves = 0;
-        if self.single_leaf > 0 || self.nodes.is_empty() {
+        if !self.has_inner_nodes() {
             return false;
         }
         // Children met, as their node and lane: pushed in lane order and popped last first,

@@ -98,6 +98,13 @@ fn round_up(x: DVec3) -> Vec3 {
     Vec3::select(below, f.to_array().map(f32::next_up).into(), f)
 }
 
+/// The smallest f32 not below `x` (infinity stays infinity).
+#[inline]
+pub(crate) fn round_up_f32(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x { f.next_up() } else { f }
+}
+
 /// A node of the 4-wide tree: the boxes of up to four children, lane `i` holding child `i`, so
 /// that one slab test covers all four.
 ///
@@ -242,13 +249,10 @@ pub enum Visit {
 }
 
 impl Bvh {
-    /// Nodes to walk: none when the primitives fit one leaf.
-    pub fn node_count(&self) -> usize {
-        if self.single_leaf > 0 {
-            0
-        } else {
-            self.nodes.len()
-        }
+    /// Whether lists of leaves (`list.rs`) can save anything: a tree of one node (or one leaf)
+    /// is walked as cheaply as a list of its leaves.
+    pub fn has_inner_nodes(&self) -> bool {
+        self.single_leaf == 0 && self.nodes.len() >= 2
     }
 
     /// Visits, near to far, the leaves whose boxes the ray meets within the current limit.

@@ -21,7 +21,7 @@
 
 use glam::{DVec2, DVec3, Vec3, Vec4};
 
-use super::{Aabb, WideNode};
+use super::{Aabb, WideNode, round_down, round_up, round_up_f32};
 use crate::render::sphere::gamma32;
 
 /// Lines per region: in each of the three coordinate planes, at most one slanted edge per
@@ -136,8 +136,8 @@ impl Shaft {
     /// A region with only its bounding box, rounded outward to f32.
     fn bounded(lo: DVec3, hi: DVec3) -> Shaft {
         Shaft {
-            lo: Vec4::new(round_down(lo.x), round_down(lo.y), round_down(lo.z), 0.0),
-            hi: Vec4::new(round_up(hi.x), round_up(hi.y), round_up(hi.z), 0.0),
+            lo: round_down(lo).extend(0.0),
+            hi: round_up(hi).extend(0.0),
             lines: [Line::default(); MAX_LINES],
             count: 0,
         }
@@ -166,7 +166,7 @@ impl Shaft {
             b,
             na,
             nb,
-            offset: round_up(far + widen),
+            offset: round_up_f32(far + widen),
         };
         self.count += 1;
     }
@@ -206,18 +206,6 @@ fn scale(boxes: &[Aabb]) -> f64 {
         .iter()
         .map(|b| f64::from(b.min.abs().max(b.max.abs()).max_element()))
         .fold(0.0, f64::max)
-}
-
-/// The largest f32 not above `x` (±∞ stay).
-fn round_down(x: f64) -> f32 {
-    let f = x as f32;
-    if f64::from(f) > x { f.next_down() } else { f }
-}
-
-/// The smallest f32 not below `x`.
-fn round_up(x: f64) -> f32 {
-    let f = x as f32;
-    if f64::from(f) < x { f.next_up() } else { f }
 }
 
 #[cfg(test)]
