@@ -452,11 +452,12 @@ fn sah_split(
     let mut sets = [[Summary::EMPTY; BINS]; 2];
     // The doubled centroid's bin, as in `Summary::add`: the largest centroid, at exactly
     // BINS, and any rounding past it land in the last bin. Clamped in f32 (NaN to the first
-    // bin, as a saturating `as` would put it), so that the conversion needs no range checks.
+    // bin, as a saturating `as` would put it), and converted through i32: a float-to-usize
+    // conversion is two conversions and a select on x86-64, to-i32 is one.
     let scale = BINS as f32 / extent;
     let bin_of = |p: &Prim| {
         let c = p.bounds.min[axis] + p.bounds.max[axis];
-        ((c - cmin) * scale).max(0.0).min((BINS - 1) as f32) as usize
+        ((c - cmin) * scale).max(0.0).min((BINS - 1) as f32) as i32 as usize
     };
     let pairs = work
         .items
