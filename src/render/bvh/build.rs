@@ -1,4 +1,5 @@
-//! Building the hierarchy: top-down binned-SAH splits (object-median splits below
+//! Building the hierarchy: top-down binned-SAH splits, exact ones for nodes of a few
+//! primitives ([`small_split`]) (object-median splits below
 //! [`SAH_DEPTH`] and where centroids coincide) into a binary tree flattened depth-first, leaves
 //! moved onto group boundaries, then collapsed into the 4-wide tree. Every buffer is reserved
 //! fallibly.
@@ -269,6 +270,8 @@ impl BinaryTree {
             // All centroids coincide (no split separates them), or the tree is deep enough that
             // balance matters more than cost.
             None
+        } else if work.items.len() <= SMALL_SPLIT {
+            Some(small_split(work, axis))
         } else {
             sah_split(work, axis, cmin[axis], extent[axis], bounds)
         };
@@ -435,6 +438,55 @@ fn groups(n: usize) -> f64 {
     n.div_ceil(GROUP) as f64
 }
 
+/// Nodes of at most this many primitives split by [`small_split`].
+const SMALL_SPLIT: usize = 16;
+
+/// The exact SAH split of a few primitives along `axis`: sorted by centroid (ties by
+/// position, so the order is total and the tree deterministic) into the other buffer, which
+/// then holds them, and every position between them costed with the model of [`sah_split`].
+/// For the nodes near the leaves, the most numerous, this costs a fraction of binning's fixed
+/// work (clearing the bins, sweeping them all), and it finds the best of all splits rather
+/// than the best of the bins' boundaries.
+fn small_split(work: &mut Work<'_>, axis: usize) -> (usize, Summary, Summary) {
+    let n = work.items.len();
+    debug_assert!(n > 1 && n <= SMALL_SPLIT);
+    // Each centroid as an integer of the same order (`f32::total_cmp`'s mapping, then the sign
+    // bit flipped), above its position: one integer sort, of keys that are all distinct.
+    let mut keys = [u64::MAX; SMALL_SPLIT];
+    for (i, (key, p)) in keys.iter_mut().zip(work.items.iter()).enumerate() {
+        // Indexed as arrays: a vector's index is a match on the axis in each call.
+        let c = p.bounds.min.as_ref()[axis] + p.bounds.max.as_ref()[axis];
+        let bits = c.to_bits() as i32;
+        let ordered = (bits ^ (((bits >> 31) as u32) >> 1) as i32) as u32 ^ (1 << 31);
+        *key = (u64::from(ordered) << 32) | i as u64;
+    }
+    keys[..n].sort_unstable();
+    for (to, key) in work.scratch.iter_mut().zip(&keys) {
+        *to = work.items[*key as u32 as usize];
+    }
+    std::mem::swap(&mut work.items, &mut work.scratch);
+    work.home = !work.home;
+    let items = &*work.items;
+    let mut right_area = [0.0; SMALL_SPLIT];
+    let mut acc = Aabb::EMPTY;
+    for i in (1..n).rev() {
+        acc = acc.union(items[i].bounds);
+        right_area[i] = acc.area();
+    }
+    // NaN costs never win, and the first position then stands: still a split.
+    let mut best = (f64::INFINITY, 1);
+    let mut acc = Aabb::EMPTY;
+    for i in 1..n {
+        acc = acc.union(items[i - 1].bounds);
+        let cost = acc.area() * groups(i) + right_area[i] * groups(n - i);
+        if cost < best.0 {
+            best = (cost, i);
+        }
+    }
+    let (left, right) = items.split_at(best.1);
+    (best.1, Summary::of(left), Summary::of(right))
+}
+
 /// The binned-SAH split of `work.items` along `axis`: partitions them (stably: each side keeps
 /// its order, so the tree is deterministic) and returns the split position, or `None` when a
 /// leaf is cheaper (cost model: traversal 1, each group of primitives 1).
@@ -535,6 +587,86 @@ fn sah_split(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Against every split position of the sorted order, costed here from the boxes' own
+    /// extents: the one taken is the cheapest, and the sides' summaries are their boxes.
+    #[test]
+    fn small_split_takes_the_cheapest_position() {
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for trial in 0..3000 {
+            let n = 2 + trial % (SMALL_SPLIT - 1);
+            let axis = trial % 3;
+            let mut items: Vec<Prim> = (0..n as u32)
+                .map(|id| {
+                    let c = Vec3A::new(next(), next(), next()) * 10.0;
+                    // Some centroids repeat along the axis: ties are ordered too.
+                    let c = if id % 5 == 4 { c.with_x(0.5) } else { c };
+                    let r = Vec3A::new(next(), next(), next()) + 0.01;
+                    Prim {
+                        bounds: Aabb {
+                            min: (c - r).into(),
+                            max: (c + r).into(),
+                        },
+                        id,
+                    }
+                })
+                .collect();
+            let mut scratch = items.clone();
+            let mut bins = vec![0; n];
+            let mut work = Work {
+                items: &mut items,
+                scratch: &mut scratch,
+                bins: &mut bins,
+                offset: 0,
+                depth: 0,
+                home: true,
+            };
+            let (mid, left, right) = small_split(&mut work, axis);
+            let sorted = work.items.to_vec();
+            // The doubled centroid in f32, as the builder takes it (`Summary`).
+            let centre = |p: &Prim| p.bounds.min[axis] + p.bounds.max[axis];
+            assert!(sorted.windows(2).all(|w| centre(&w[0]) <= centre(&w[1])));
+            let mut ids: Vec<u32> = sorted.iter().map(|p| p.id).collect();
+            ids.sort_unstable();
+            assert_eq!(ids, (0..n as u32).collect::<Vec<_>>());
+            let side = |ps: &[Prim]| {
+                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+                for p in ps {
+                    for a in 0..3 {
+                        lo[a] = lo[a].min(f64::from(p.bounds.min[a]));
+                        hi[a] = hi[a].max(f64::from(p.bounds.max[a]));
+                    }
+                }
+                let e = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+                let area = 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0]);
+                (area * ps.len().div_ceil(GROUP) as f64, lo, hi)
+            };
+            let cost = |k: usize| side(&sorted[..k]).0 + side(&sorted[k..]).0;
+            assert!((1..n).contains(&mid), "{n} primitives, split at {mid}");
+            for k in 1..n {
+                assert!(
+                    cost(mid) <= cost(k) * (1.0 + 1e-12),
+                    "trial {trial}: split at {mid} costs {}, at {k} {}",
+                    cost(mid),
+                    cost(k)
+                );
+            }
+            for (summary, ps) in [(left, &sorted[..mid]), (right, &sorted[mid..])] {
+                let (_, lo, hi) = side(ps);
+                let b = summary.bounds();
+                assert_eq!(
+                    (b.min.as_dvec3().to_array(), b.max.as_dvec3().to_array()),
+                    (lo, hi)
+                );
+            }
+        }
+    }
 
     #[test]
     fn keep_first_copies_sorts_and_keeps_the_earliest() {

@@ -1,7 +1,8 @@
 //! A bounding volume hierarchy over spheres (planes are unbounded and tested separately).
 //!
 //! Built top-down with the binned surface-area heuristic (Wald 2007, "On fast Construction of
-//! SAH-based Bounding Volume Hierarchies"; pbrt-v4 `BVHAggregate::buildRecursive`), flattened
+//! SAH-based Bounding Volume Hierarchies"; pbrt-v4 `BVHAggregate::buildRecursive`), the exact
+//! heuristic over every split position for nodes of a few primitives, flattened
 //! depth-first, then collapsed into a 4-wide tree whose nodes hold their children's boxes one SIMD
 //! lane each (Dammertz, Hanika, Keller 2008, "Shallow Bounding Volume Hierarchies for Fast SIMD
 //! Ray Tracing of Incoherent Rays"; Embree's BVH4): one node visit tests four boxes with the
