@@ -16,6 +16,7 @@ mod frustum;
 mod list;
 mod refit;
 mod shaft;
+mod split;
 
 pub use frustum::Frustum;
 pub use list::LeafList;

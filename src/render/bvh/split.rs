@@ -1,0 +1,372 @@
+//! Choosing and making a node's split: the binned surface-area heuristic (Wald 2007, "On fast
+//! Construction of SAH-based Bounding Volume Hierarchies"; pbrt-v4 `BVHAggregate`) over twelve
+//! bins, and for nodes of a few primitives the exact heuristic over every position. Both
+//! cost a side by the SIMD groups its primitives fill, and both move a node's primitives into
+//! the other buffer of [`Work`], which then holds them.
+
+use glam::{DVec3, Vec3A};
+
+use super::{Aabb, BINS, GROUP, MAX_LEAF};
+
+/// A primitive as the builder moves it: its box and its index, together, so that every pass
+/// over a node's primitives reads memory in order rather than gathering by index.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Prim {
+    pub(super) bounds: Aabb,
+    pub(super) id: u32,
+}
+
+impl Prim {
+    /// The box's centre in f64 (exact: the sum of two f32 values halved).
+    #[inline]
+    pub(super) fn centroid(&self) -> DVec3 {
+        (self.bounds.min.as_dvec3() + self.bounds.max.as_dvec3()) * 0.5
+    }
+}
+
+/// A node's primitives and the buffers of the same length that its split works in.
+pub(super) struct Work<'a> {
+    pub(super) items: &'a mut [Prim],
+    /// Where a partition writes before copying back.
+    pub(super) scratch: &'a mut [Prim],
+    /// Each primitive's SAH bin.
+    pub(super) bins: &'a mut [u8],
+    /// Where `items` starts in the whole order.
+    pub(super) offset: usize,
+    pub(super) depth: u32,
+    /// Whether `items` lies in the primitives' own buffer (a partition writes into the other
+    /// buffer, which then holds the items: no copy back).
+    pub(super) home: bool,
+}
+
+impl Work<'_> {
+    /// The first `mid` primitives and the rest, each with its share of the buffers.
+    pub(super) fn split(&mut self, mid: usize) -> (Work<'_>, Work<'_>) {
+        let (li, ri) = self.items.split_at_mut(mid);
+        let (ls, rs) = self.scratch.split_at_mut(mid);
+        let (lb, rb) = self.bins.split_at_mut(mid);
+        let depth = self.depth + 1;
+        (
+            Work {
+                items: li,
+                scratch: ls,
+                bins: lb,
+                offset: self.offset,
+                depth,
+                home: self.home,
+            },
+            Work {
+                items: ri,
+                scratch: rs,
+                bins: rb,
+                offset: self.offset + mid,
+                depth,
+                home: self.home,
+            },
+        )
+    }
+
+    /// Keeps only the first `n` items (and as much of the buffers).
+    pub(super) fn truncate(&mut self, n: usize) {
+        self.items = &mut std::mem::take(&mut self.items)[..n];
+        self.scratch = &mut std::mem::take(&mut self.scratch)[..n];
+        self.bins = &mut std::mem::take(&mut self.bins)[..n];
+    }
+
+    /// Ends the node as a leaf: its items go back to the primitives' own buffer, where the
+    /// order is read from.
+    pub(super) fn leaf(&mut self) {
+        if !self.home {
+            self.scratch.copy_from_slice(self.items);
+        }
+    }
+}
+
+/// A node's box and its centroids' bounds, each a pair of SIMD vectors, so that adding a
+/// primitive is four vector operations. Centroids are kept doubled, as `min + max` of the box
+/// in f32: binning needs only their order and spread, and every summary computes them the
+/// same way.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Summary {
+    lo: Vec3A,
+    hi: Vec3A,
+    pub(super) cmin: Vec3A,
+    pub(super) cmax: Vec3A,
+}
+
+impl Summary {
+    const EMPTY: Summary = Summary {
+        lo: Vec3A::splat(f32::INFINITY),
+        hi: Vec3A::splat(f32::NEG_INFINITY),
+        cmin: Vec3A::splat(f32::INFINITY),
+        cmax: Vec3A::splat(f32::NEG_INFINITY),
+    };
+
+    #[inline(always)]
+    fn add(&mut self, p: &Prim) {
+        let (lo, hi) = (Vec3A::from(p.bounds.min), Vec3A::from(p.bounds.max));
+        self.lo = self.lo.min(lo);
+        self.hi = self.hi.max(hi);
+        let c = lo + hi;
+        self.cmin = self.cmin.min(c);
+        self.cmax = self.cmax.max(c);
+    }
+
+    fn union(self, o: Summary) -> Summary {
+        Summary {
+            lo: self.lo.min(o.lo),
+            hi: self.hi.max(o.hi),
+            cmin: self.cmin.min(o.cmin),
+            cmax: self.cmax.max(o.cmax),
+        }
+    }
+
+    pub(super) fn bounds(&self) -> Aabb {
+        Aabb {
+            min: self.lo.into(),
+            max: self.hi.into(),
+        }
+    }
+
+    pub(super) fn of(items: &[Prim]) -> Summary {
+        let mut s = Summary::EMPTY;
+        items.iter().for_each(|p| s.add(p));
+        s
+    }
+}
+
+/// The SIMD groups `n` primitives fill: the cost of testing them.
+fn groups(n: usize) -> f64 {
+    n.div_ceil(GROUP) as f64
+}
+
+/// Nodes of at most this many primitives split by [`small_split`].
+pub(super) const SMALL_SPLIT: usize = 16;
+
+/// The exact SAH split of a few primitives along `axis`: sorted by centroid (ties by
+/// position, so the order is total and the tree deterministic) into the other buffer, which
+/// then holds them, and every position between them costed with the model of [`sah_split`].
+/// For the nodes near the leaves, the most numerous, this costs a fraction of binning's fixed
+/// work (clearing the bins, sweeping them all), and it finds the best of all splits rather
+/// than the best of the bins' boundaries.
+pub(super) fn small_split(work: &mut Work<'_>, axis: usize) -> (usize, Summary, Summary) {
+    let n = work.items.len();
+    debug_assert!(n > 1 && n <= SMALL_SPLIT);
+    // Each centroid as an integer of the same order (`f32::total_cmp`'s mapping, then the sign
+    // bit flipped), above its position: one integer sort, of keys that are all distinct.
+    let mut keys = [u64::MAX; SMALL_SPLIT];
+    for (i, (key, p)) in keys.iter_mut().zip(work.items.iter()).enumerate() {
+        // Indexed as arrays: a vector's index is a match on the axis in each call.
+        let c = p.bounds.min.as_ref()[axis] + p.bounds.max.as_ref()[axis];
+        let bits = c.to_bits() as i32;
+        let ordered = (bits ^ (((bits >> 31) as u32) >> 1) as i32) as u32 ^ (1 << 31);
+        *key = (u64::from(ordered) << 32) | i as u64;
+    }
+    keys[..n].sort_unstable();
+    for (to, key) in work.scratch.iter_mut().zip(&keys) {
+        *to = work.items[*key as u32 as usize];
+    }
+    std::mem::swap(&mut work.items, &mut work.scratch);
+    work.home = !work.home;
+    let items = &*work.items;
+    let mut right_area = [0.0; SMALL_SPLIT];
+    let mut acc = Aabb::EMPTY;
+    for i in (1..n).rev() {
+        acc = acc.union(items[i].bounds);
+        right_area[i] = acc.area();
+    }
+    // NaN costs never win, and the first position then stands: still a split.
+    let mut best = (f64::INFINITY, 1);
+    let mut acc = Aabb::EMPTY;
+    for i in 1..n {
+        acc = acc.union(items[i - 1].bounds);
+        let cost = acc.area() * groups(i) + right_area[i] * groups(n - i);
+        if cost < best.0 {
+            best = (cost, i);
+        }
+    }
+    let (left, right) = items.split_at(best.1);
+    (best.1, Summary::of(left), Summary::of(right))
+}
+
+/// The binned-SAH split of `work.items` along `axis`: partitions them (stably: each side keeps
+/// its order, so the tree is deterministic) and returns the split position, or `None` when a
+/// leaf is cheaper (cost model: traversal 1, each group of primitives 1).
+pub(super) fn sah_split(
+    work: &mut Work<'_>,
+    axis: usize,
+    cmin: f32,
+    extent: f32,
+    bounds: Aabb,
+) -> Option<(usize, Summary, Summary)> {
+    let mut counts = [0usize; BINS];
+    // Each bin's box and centroid bounds: the children's summaries are unions of them.
+    // Two sets, for even and odd items, merged after: consecutive primitives often fall in
+    // one bin, and a single set would chain each update on the one before through memory.
+    let mut sets = [[Summary::EMPTY; BINS]; 2];
+    // The doubled centroid's bin, as in `Summary::add`: the largest centroid, at exactly
+    // BINS, and any rounding past it land in the last bin. Clamped in f32 (NaN to the first
+    // bin, as a saturating `as` would put it), and converted through i32: a float-to-usize
+    // conversion is two conversions and a select on x86-64, to-i32 is one.
+    let scale = BINS as f32 / extent;
+    let bin_of = |p: &Prim| {
+        let c = p.bounds.min[axis] + p.bounds.max[axis];
+        ((c - cmin) * scale).max(0.0).min((BINS - 1) as f32) as i32 as usize
+    };
+    let pairs = work
+        .items
+        .chunks_exact(2)
+        .zip(work.bins.chunks_exact_mut(2));
+    for (p, bin) in pairs {
+        let (b0, b1) = (bin_of(&p[0]), bin_of(&p[1]));
+        (bin[0], bin[1]) = (b0 as u8, b1 as u8);
+        counts[b0] += 1;
+        counts[b1] += 1;
+        sets[0][b0].add(&p[0]);
+        sets[1][b1].add(&p[1]);
+    }
+    if work.items.len() % 2 == 1 {
+        let last = work.items.len() - 1;
+        let b = bin_of(&work.items[last]);
+        work.bins[last] = b as u8;
+        counts[b] += 1;
+        sets[0][b].add(&work.items[last]);
+    }
+    let bin_summaries: [Summary; BINS] = std::array::from_fn(|b| sets[0][b].union(sets[1][b]));
+    let bin_boxes = bin_summaries.map(|s| s.bounds());
+    // Cost of splitting after each bin, from prefix and suffix sweeps.
+    let mut best = (f64::INFINITY, 0usize);
+    let mut right_area = [0.0; BINS];
+    let mut right_count = [0usize; BINS];
+    let (mut acc, mut n) = (Aabb::EMPTY, 0);
+    for b in (1..BINS).rev() {
+        acc = acc.union(bin_boxes[b]);
+        n += counts[b];
+        right_area[b] = acc.area();
+        right_count[b] = n;
+    }
+    let (mut acc, mut n) = (Aabb::EMPTY, 0);
+    for b in 0..BINS - 1 {
+        acc = acc.union(bin_boxes[b]);
+        n += counts[b];
+        if n == 0 || right_count[b + 1] == 0 {
+            continue;
+        }
+        let cost = acc.area() * groups(n) + right_area[b + 1] * groups(right_count[b + 1]);
+        if cost < best.0 {
+            best = (cost, b);
+        }
+    }
+    let items = work.items.len();
+    let total = bounds.area();
+    let split_cost = 1.0 + best.0 / total;
+    if !(best.0 < f64::INFINITY) || (items <= MAX_LEAF && !(split_cost < groups(items))) {
+        return None;
+    }
+    // Bins 0..=best go left, the rest right, each in its order, into the other buffer, which
+    // then holds the items.
+    let mid: usize = counts[..=best.1].iter().sum();
+    let (mut l, mut r) = (0, mid);
+    for (p, &bin) in work.items.iter().zip(work.bins.iter()) {
+        // Without a branch: which side a primitive goes to is a coin toss to the predictor.
+        let left = usize::from(usize::from(bin) <= best.1);
+        let at = if left == 1 { l } else { r };
+        work.scratch[at] = *p;
+        l += left;
+        r += 1 - left;
+    }
+    std::mem::swap(&mut work.items, &mut work.scratch);
+    work.home = !work.home;
+    let left = bin_summaries[..=best.1]
+        .iter()
+        .fold(Summary::EMPTY, |a, &b| a.union(b));
+    let right = bin_summaries[best.1 + 1..]
+        .iter()
+        .fold(Summary::EMPTY, |a, &b| a.union(b));
+    Some((mid, left, right))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Against every split position of the sorted order, costed here from the boxes' own
+    /// extents: the one taken is the cheapest, and the sides' summaries are their boxes.
+    #[test]
+    fn small_split_takes_the_cheapest_position() {
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for trial in 0..3000 {
+            let n = 2 + trial % (SMALL_SPLIT - 1);
+            let axis = trial % 3;
+            let mut items: Vec<Prim> = (0..n as u32)
+                .map(|id| {
+                    let c = Vec3A::new(next(), next(), next()) * 10.0;
+                    // Some centroids repeat along the axis: ties are ordered too.
+                    let c = if id % 5 == 4 { c.with_x(0.5) } else { c };
+                    let r = Vec3A::new(next(), next(), next()) + 0.01;
+                    Prim {
+                        bounds: Aabb {
+                            min: (c - r).into(),
+                            max: (c + r).into(),
+                        },
+                        id,
+                    }
+                })
+                .collect();
+            let mut scratch = items.clone();
+            let mut bins = vec![0; n];
+            let mut work = Work {
+                items: &mut items,
+                scratch: &mut scratch,
+                bins: &mut bins,
+                offset: 0,
+                depth: 0,
+                home: true,
+            };
+            let (mid, left, right) = small_split(&mut work, axis);
+            let sorted = work.items.to_vec();
+            // The doubled centroid in f32, as the builder takes it (`Summary`).
+            let centre = |p: &Prim| p.bounds.min[axis] + p.bounds.max[axis];
+            assert!(sorted.windows(2).all(|w| centre(&w[0]) <= centre(&w[1])));
+            let mut ids: Vec<u32> = sorted.iter().map(|p| p.id).collect();
+            ids.sort_unstable();
+            assert_eq!(ids, (0..n as u32).collect::<Vec<_>>());
+            let side = |ps: &[Prim]| {
+                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+                for p in ps {
+                    for a in 0..3 {
+                        lo[a] = lo[a].min(f64::from(p.bounds.min[a]));
+                        hi[a] = hi[a].max(f64::from(p.bounds.max[a]));
+                    }
+                }
+                let e = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+                let area = 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0]);
+                (area * ps.len().div_ceil(GROUP) as f64, lo, hi)
+            };
+            let cost = |k: usize| side(&sorted[..k]).0 + side(&sorted[k..]).0;
+            assert!((1..n).contains(&mid), "{n} primitives, split at {mid}");
+            for k in 1..n {
+                assert!(
+                    cost(mid) <= cost(k) * (1.0 + 1e-12),
+                    "trial {trial}: split at {mid} costs {}, at {k} {}",
+                    cost(mid),
+                    cost(k)
+                );
+            }
+            for (summary, ps) in [(left, &sorted[..mid]), (right, &sorted[mid..])] {
+                let (_, lo, hi) = side(ps);
+                let b = summary.bounds();
+                assert_eq!(
+                    (b.min.as_dvec3().to_array(), b.max.as_dvec3().to_array()),
+                    (lo, hi)
+                );
+            }
+        }
+    }
+}
