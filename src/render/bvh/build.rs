@@ -3,6 +3,8 @@
 //! moved onto group boundaries, then collapsed into the 4-wide tree. Every buffer is reserved
 //! fallibly.
 
+use rayon::prelude::*;
+
 use super::split::{Prim, SMALL_SPLIT, Summary, Work, sah_split, small_split};
 use super::{Aabb, Bvh, GROUP, HOLE, MAX_LEAF, SAH_DEPTH, WIDTH, WideNode};
 use crate::render::film::{OutOfMemory, try_buffer};
@@ -38,17 +40,24 @@ impl Bvh {
         let mut nodes = Vec::new();
         let mut copies = 0;
         if !boxes.is_empty() {
-            let mut prims: Vec<Prim> = try_buffer(n, |v| {
-                v.extend(boxes.iter().enumerate().map(|(i, &b)| Prim {
-                    bounds: b,
-                    id: i as u32,
-                }))
+            // Filled on rayon's threads: in a fresh process, first touching these pages is
+            // most of their cost, and the threads take their page faults side by side.
+            let mut prims = map_buffer(boxes, |i, &b| Prim {
+                bounds: b,
+                id: i as u32,
             })?;
-            let mut scratch: Vec<Prim> = try_buffer(n, |v| v.extend_from_slice(&prims))?;
+            let mut scratch = map_buffer(&prims, |_, &p| p)?;
             let mut bins: Vec<u8> = try_buffer(n, |v| v.resize(n, 0))?;
             // A binary tree over n leaves has at most 2n − 1 nodes: no push reallocates.
             let mut binary = BinaryTree(try_buffer(2 * n, |_| {})?);
-            let summary = Summary::of(&prims);
+            let summary = if n >= PARALLEL_ITEMS {
+                prims
+                    .par_chunks(PARALLEL_ITEMS)
+                    .map(Summary::of)
+                    .reduce(|| Summary::EMPTY, Summary::union)
+            } else {
+                Summary::of(&prims)
+            };
             let mut work = Work {
                 items: &mut prims,
                 scratch: &mut scratch,
@@ -59,7 +68,7 @@ impl Bvh {
             };
             copies = binary.build_node(&key, &mut work, summary)?;
             drop(scratch);
-            let ids: Vec<u32> = try_buffer(n, |v| v.extend(prims.iter().map(|p| p.id)))?;
+            let ids = map_buffer(&prims, |_, p| p.id)?;
             drop(prims);
             order = binary.align_leaves(&ids)?;
             // No more wide nodes than binary ones.
@@ -78,6 +87,21 @@ impl Bvh {
             copies,
         })
     }
+}
+
+/// `items` mapped by `f` (with each one's index) into a fallibly reserved vector, on rayon's
+/// threads where there are enough items to pay for them (the vector is filled in place).
+fn map_buffer<T: Sync, U: Send>(
+    items: &[T],
+    f: impl Fn(usize, &T) -> U + Sync + Send,
+) -> Result<Vec<U>, OutOfMemory> {
+    try_buffer(items.len(), |v| {
+        if items.len() >= PARALLEL_ITEMS {
+            v.par_extend(items.par_iter().enumerate().map(|(i, t)| f(i, t)));
+        } else {
+            v.extend(items.iter().enumerate().map(|(i, t)| f(i, t)));
+        }
+    })
 }
 
 /// Subtrees of at least this many primitives, near the root, build their halves on two

@@ -95,7 +95,7 @@ pub(super) struct Summary {
 }
 
 impl Summary {
-    const EMPTY: Summary = Summary {
+    pub(super) const EMPTY: Summary = Summary {
         lo: Vec3A::splat(f32::INFINITY),
         hi: Vec3A::splat(f32::NEG_INFINITY),
         cmin: Vec3A::splat(f32::INFINITY),
@@ -112,7 +112,7 @@ impl Summary {
         self.cmax = self.cmax.max(c);
     }
 
-    fn union(self, o: Summary) -> Summary {
+    pub(super) fn union(self, o: Summary) -> Summary {
         Summary {
             lo: self.lo.min(o.lo),
             hi: self.hi.max(o.hi),
