@@ -19,6 +19,8 @@ pub mod render;
 pub mod scene;
 pub mod source;
 pub mod syntax;
+#[cfg(test)]
+mod test_rng;
 #[cfg(feature = "viewer")]
 pub mod viewer;
 

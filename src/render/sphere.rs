@@ -217,13 +217,8 @@ mod tests {
     /// `crosses` agrees with the roots wherever the decision is not within rounding of a tie.
     #[test]
     fn crosses_agrees_with_the_roots() {
-        let mut state = 0x2545_F491_4F6C_DD1Du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rng = crate::test_rng::XorShift::new(0x2545_F491_4F6C_DD1D);
+        let mut next = || rng.signed_f64();
         let (mut checked, mut crossing) = (0, 0);
         for _ in 0..200_000 {
             let o = DVec3::new(next(), next(), next()) * 4.0;

@@ -138,14 +138,10 @@ const PIECES: &[&str] = &[
     "m: glass",
 ];
 
-/// A deterministic xorshift sequence (no entropy: failures reproduce).
-fn xorshift(mut state: u64) -> impl FnMut(usize) -> usize {
-    move |n| {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state % n.max(1) as u64) as usize
-    }
+/// A deterministic sequence of choices below `n` (`crate::test_rng`).
+fn xorshift(seed: u64) -> impl FnMut(usize) -> usize {
+    let mut rng = crate::test_rng::XorShift::new(seed);
+    move |n| rng.below(n)
 }
 
 fn edit(text: &str, next: &mut impl FnMut(usize) -> usize) -> String {

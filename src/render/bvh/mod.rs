@@ -360,13 +360,8 @@ mod tests {
     /// step further out would be too far.
     #[test]
     fn sphere_boxes_round_outward_by_at_most_one_step() {
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        let mut rng = crate::test_rng::XorShift::new(0x9e37_79b9_7f4a_7c15);
+        let mut next = || rng.next_u64();
         let mut values = vec![0.0, -0.0, 1.0, -1.0, 0.1, -0.1, 1e-40, -1e-40, 3e18, -3e18];
         for _ in 0..10_000 {
             let bits = next();
@@ -457,13 +452,8 @@ mod deterministic_build {
 
     /// A fixed pseudo-random scene's boxes: every 97th at one centre.
     pub fn boxes(n: u32) -> Vec<Aabb> {
-        let mut s = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::test_rng::XorShift::new(0x9e37_79b9_7f4a_7c15);
+        let mut next = || rng.unit_f32();
         (0..n)
             .map(|i| {
                 let c = Vec3::new(next() * 100.0, next() * 100.0, next() * 10.0);

@@ -214,13 +214,8 @@ mod tests {
     use super::*;
 
     fn rng(seed: u64) -> impl FnMut() -> f32 {
-        let mut s = seed;
-        move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        }
+        let mut rng = crate::test_rng::XorShift::new(seed);
+        move || rng.unit_f32()
     }
 
     /// A field of small spheres' boxes, sparse enough that shafts hold a few leaves.

@@ -294,13 +294,8 @@ mod tests {
     /// extents: the one taken is the cheapest, and the sides' summaries are their boxes.
     #[test]
     fn small_split_takes_the_cheapest_position() {
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::test_rng::XorShift::new(0x9E37_79B9_7F4A_7C15);
+        let mut next = || rng.unit_f32();
         for trial in 0..3000 {
             let n = 2 + trial % (SMALL_SPLIT - 1);
             let axis = trial % 3;
