@@ -50,6 +50,7 @@ impl Bvh {
             let mut bins: Vec<u8> = try_buffer(n, |v| v.resize(n, 0))?;
             // A binary tree over n leaves has at most 2n − 1 nodes: no push reallocates.
             let mut binary = BinaryTree(try_buffer(2 * n, |_| {})?);
+            // Unions are exact: any grouping of the chunks gives the same summary.
             let summary = if n >= PARALLEL_ITEMS {
                 prims
                     .par_chunks(PARALLEL_ITEMS)
@@ -105,7 +106,8 @@ fn map_buffer<T: Sync, U: Send>(
 }
 
 /// Subtrees of at least this many primitives, near the root, build their halves on two
-/// threads: below it a task costs more than it saves.
+/// threads, and inputs of as many fill the builder's buffers on rayon's threads: below it a
+/// task costs more than it saves.
 const PARALLEL_ITEMS: usize = 1 << 13;
 
 /// How deep in the tree halves still build in parallel: 2^4 tasks cover any core count this
