@@ -110,9 +110,18 @@ fn map_buffer<T: Sync, U: Send>(
 /// task costs more than it saves.
 const PARALLEL_ITEMS: usize = 1 << 13;
 
-/// How deep in the tree halves still build in parallel: 2^4 tasks cover any core count this
-/// machine class has, and the nodes of each parallel half are copied once per level.
-const PARALLEL_DEPTH: u32 = 4;
+/// How deep in the tree halves still build in parallel: deep enough for two tasks a thread
+/// (stealing evens out halves of unequal work), at most 2^4 tasks, and no deeper, since each
+/// level's right halves are built apart and copied into place. The tree is the same at any
+/// depth: only where its nodes are built changes.
+fn parallel_depth() -> u32 {
+    let threads = rayon::current_num_threads();
+    if threads <= 1 {
+        0
+    } else {
+        (threads.next_power_of_two().trailing_zeros() + 1).min(4)
+    }
+}
 
 /// The binary tree the builder makes, flattened depth-first.
 struct BinaryTree(Vec<BinaryNode>);
@@ -191,7 +200,7 @@ impl BinaryTree {
                 (mid, Summary::of(l), Summary::of(r))
             }
         };
-        let parallel = work.items.len() >= PARALLEL_ITEMS && work.depth < PARALLEL_DEPTH;
+        let parallel = work.items.len() >= PARALLEL_ITEMS && work.depth < parallel_depth();
         let (mut left, mut right) = work.split(mid);
         let second = if parallel {
             // The right half into a tree of its own, appended after the left half: the same

@@ -495,7 +495,8 @@ mod deterministic_build {
     }
 
     /// The build splits its work over rayon's threads near the root; the tree must not depend
-    /// on how many there are. 100,000 boxes split in parallel down to depth 4 (of 12,500).
+    /// on how many there are. 100,000 boxes split in parallel down to depth 2 on two threads
+    /// and 4 on five (one thread builds serially).
     #[test]
     fn the_tree_is_the_same_for_any_thread_count() {
         let in_pool = |threads: usize, n: u32| {
