@@ -22,6 +22,14 @@ impl Prim {
     pub(super) fn centroid(&self) -> DVec3 {
         (self.bounds.min.as_dvec3() + self.bounds.max.as_dvec3()) * 0.5
     }
+
+    /// The centroid's coordinate on `axis`, doubled, in f32, as [`Summary`] bounds it: what
+    /// both splits order and bin by.
+    #[inline(always)]
+    fn doubled_centre(&self, axis: usize) -> f32 {
+        // Indexed as arrays: a vector's index is a match on the axis in each call.
+        self.bounds.min.as_ref()[axis] + self.bounds.max.as_ref()[axis]
+    }
 }
 
 /// A node's primitives and the buffers of the same length that its split works in.
@@ -156,9 +164,7 @@ pub(super) fn small_split(work: &mut Work<'_>, axis: usize) -> (usize, Summary, 
     // bit flipped), above its position: one integer sort, of keys that are all distinct.
     let mut keys = [u64::MAX; SMALL_SPLIT];
     for (i, (key, p)) in keys.iter_mut().zip(work.items.iter()).enumerate() {
-        // Indexed as arrays: a vector's index is a match on the axis in each call.
-        let c = p.bounds.min.as_ref()[axis] + p.bounds.max.as_ref()[axis];
-        let bits = c.to_bits() as i32;
+        let bits = p.doubled_centre(axis).to_bits() as i32;
         let ordered = (bits ^ (((bits >> 31) as u32) >> 1) as i32) as u32 ^ (1 << 31);
         *key = (u64::from(ordered) << 32) | i as u64;
     }
@@ -210,8 +216,9 @@ pub(super) fn sah_split(
     // conversion is two conversions and a select on x86-64, to-i32 is one.
     let scale = BINS as f32 / extent;
     let bin_of = |p: &Prim| {
-        let c = p.bounds.min[axis] + p.bounds.max[axis];
-        ((c - cmin) * scale).max(0.0).min((BINS - 1) as f32) as i32 as usize
+        ((p.doubled_centre(axis) - cmin) * scale)
+            .max(0.0)
+            .min((BINS - 1) as f32) as i32 as usize
     };
     let pairs = work
         .items
