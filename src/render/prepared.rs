@@ -57,14 +57,15 @@ impl From<&Material> for PreparedMaterial {
 /// Spheres as structure-of-arrays, in BVH leaf order: each leaf is a group of [`GROUP`] slots
 /// starting at a multiple of `GROUP`, padded with empty slots (radius 0, the default material;
 /// the traversal never tests them).
+///
+/// The groups are the only copy of the geometry: the exact test of a candidate reads its
+/// centre and radius from the cache line that the four-lane filter just loaded, and a million
+/// spheres take 16 MB less than with a second, per-slot array beside them.
 #[derive(Clone, Debug, Default)]
 pub struct Spheres {
-    /// Centre (camera-relative) and radius, one entry per slot: one bounds check and one load
-    /// per exact test.
-    pub data: Vec<[f32; 4]>,
     /// Material index (always valid).
     pub material: Vec<u32>,
-    /// The same spheres four to a SIMD group: `groups[k]` holds slots `GROUP·k..GROUP·(k + 1)`.
+    /// The spheres four to a SIMD group: `groups[k]` holds slots `GROUP·k..GROUP·(k + 1)`.
     pub groups: Vec<SphereGroup>,
 }
 
@@ -72,26 +73,35 @@ impl Spheres {
     /// Slots, padding included: sphere object ids are `0..len()`.
     #[inline(always)]
     pub fn len(&self) -> usize {
-        self.data.len()
+        self.material.len()
     }
 
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
-        self.data.is_empty()
+        self.material.is_empty()
+    }
+
+    /// Centre and radius of sphere `i`, in f32: one bounds check, lanes read as arrays (a
+    /// vector indexed by a variable lane goes through a jump table).
+    #[inline(always)]
+    fn slot(&self, i: usize) -> (Vec3, f32) {
+        let g = &self.groups[i / GROUP];
+        let k = i % GROUP;
+        let lane = |v: &Vec4| AsRef::<[f32; 4]>::as_ref(v)[k];
+        (Vec3::new(lane(&g.cx), lane(&g.cy), lane(&g.cz)), lane(&g.r))
     }
 
     /// Centre of sphere `i`, in f64.
     #[inline(always)]
     pub fn center(&self, i: usize) -> DVec3 {
-        let [x, y, z, _] = self.data[i];
-        DVec3::new(x.into(), y.into(), z.into())
+        self.slot(i).0.as_dvec3()
     }
 
     /// Centre and radius of sphere `i`, in f64.
     #[inline(always)]
     pub fn center_radius(&self, i: usize) -> (DVec3, f64) {
-        let [x, y, z, r] = self.data[i];
-        (DVec3::new(x.into(), y.into(), z.into()), r.into())
+        let (c, r) = self.slot(i);
+        (c.as_dvec3(), r.into())
     }
 
     /// The slots of the leaf `first..first + count` whose sphere the ray may meet, by the
@@ -107,7 +117,7 @@ impl Spheres {
     /// Radius of sphere `i`.
     #[inline(always)]
     pub fn radius(&self, i: usize) -> f32 {
-        self.data[i][3]
+        self.slot(i).1
     }
 }
 
@@ -265,14 +275,9 @@ impl PreparedScene {
             }
         };
 
-        // Spheres: camera-relative centres, BVH order.
-        let mut spheres = Spheres {
-            data: try_buffer(bvh.order.len(), |_| {})?,
-            material: try_buffer(bvh.order.len(), |_| {})?,
-            ..Spheres::default()
-        };
-        // A gather in BVH order, so a miss in the cache a slot: on all threads (each slot is
-        // its own, so the result is the same for any count; the capacity is reserved).
+        // Spheres: camera-relative centres, BVH order, four slots a group. A gather in BVH
+        // order, so a miss in the cache a slot: on all threads (each group is its own, so the
+        // result is the same for any count; the capacity is reserved).
         let slot = |i: u32| {
             if i == HOLE {
                 ([0.0; 4], default_material)
@@ -282,30 +287,29 @@ impl PreparedScene {
                 ([c.x, c.y, c.z, sp.radius as f32], material(sp.material))
             }
         };
-        spheres
-            .data
-            .par_extend(bvh.order.par_iter().map(|&i| slot(i).0));
+        let mut spheres = Spheres {
+            material: try_buffer(bvh.order.len(), |_| {})?,
+            groups: try_buffer(bvh.order.len() / GROUP, |_| {})?,
+        };
         spheres
             .material
             .par_extend(bvh.order.par_iter().map(|&i| slot(i).1));
-        bvh.refit(|slot| {
-            let [x, y, z, r] = spheres.data[slot];
-            Aabb::of_sphere(Vec3::new(x, y, z), r)
-        });
-        let groups = spheres.data.len() / GROUP;
-        spheres.groups = try_buffer(groups, |_| {})?;
         spheres
             .groups
-            .par_extend(spheres.data.par_chunks_exact(GROUP).map(|g| {
+            .par_extend(bvh.order.par_chunks_exact(GROUP).map(|ids| {
+                let g = [0, 1, 2, 3].map(|k| slot(ids[k]).0);
                 let lane = |k: usize| Vec4::new(g[0][k], g[1][k], g[2][k], g[3][k]);
-                let r = lane(3);
                 SphereGroup {
                     cx: lane(0),
                     cy: lane(1),
                     cz: lane(2),
-                    r2: r * r,
+                    r: lane(3),
                 }
             }));
+        bvh.refit(|slot| {
+            let (c, r) = spheres.slot(slot);
+            Aabb::of_sphere(c, r)
+        });
 
         let planes: Vec<PreparedPlane> = scene
             .planes

@@ -102,8 +102,8 @@ pub struct SphereGroup {
     pub cy: Vec4,
     /// Centre z.
     pub cz: Vec4,
-    /// Radius squared.
-    pub r2: Vec4,
+    /// Radius.
+    pub r: Vec4,
 }
 
 /// A ray's origin and direction, each component in every lane.
@@ -151,8 +151,9 @@ pub fn candidates(ray: &GroupRay, group: &SphereGroup) -> u32 {
     let py = fy - b * ray.d[1];
     let pz = fz - b * ray.d[2];
     let ff = fx * fx + fy * fy + fz * fz;
-    let margin = (ff + group.r2) * FILTER_BOUND;
-    let disc = group.r2 - (px * px + py * py + pz * pz);
+    let r2 = group.r * group.r;
+    let margin = (ff + r2) * FILTER_BOUND;
+    let disc = r2 - (px * px + py * py + pz * pz);
     !disc.cmplt(-margin).bitmask() & 0b1111
 }
 
