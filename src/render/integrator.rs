@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use glam::Vec3;
 
 use super::adaptive::AdaptiveTile;
-use super::bvh::{Frustum, LeafList, TraversalStack};
+use super::bvh::{Cut, Frustum, TraversalStack};
 use super::film::{Film, TileSums};
 use super::media::MediaStack;
 use super::optics::{reflect, refract};
@@ -219,9 +219,9 @@ struct Worker<'a> {
     blockers: Vec<u32>,
     /// The current batch of light rays' shafts.
     shafts: Shafts,
-    /// The leaves in the current tile's frustum, for its eye rays, when `eye_listed`.
-    eye_list: LeafList,
-    eye_listed: bool,
+    /// The cut of the tree by the current tile's frustum, for its eye rays, when `eye_cut_made`.
+    eye_cut: Cut,
+    eye_cut_made: bool,
     stats: RayStats,
     /// Rays traced but not yet added to the shared count.
     unreported: u64,
@@ -255,8 +255,8 @@ impl<'a> Worker<'a> {
             stack: TraversalStack::default(),
             blockers: vec![NO_OBJECT; scene.lights.len()],
             shafts: Shafts::new(scene),
-            eye_list: LeafList::default(),
-            eye_listed: false,
+            eye_cut: Cut::default(),
+            eye_cut_made: false,
             stats: RayStats::default(),
             unreported: 0,
             since_progress: 0,
@@ -277,7 +277,7 @@ impl<'a> Worker<'a> {
         }
         self.tile = tile;
         self.stats = RayStats::default();
-        self.eye_listed = self.gather_eye_leaves(tile);
+        self.eye_cut_made = self.cut_for_eye_rays(tile);
         let pixels = (tile.w * tile.h) as usize;
         self.adaptive_tile = self.scene.adaptive > 0.0 && self.samples > 1;
         if self.adaptive_tile {
@@ -411,9 +411,9 @@ impl<'a> Worker<'a> {
         Ok(())
     }
 
-    /// Lists the leaves in the frustum of the tile's eye rays, the ring of pixels around it
+    /// Cuts the tree by the frustum of the tile's eye rays, the ring of pixels around it
     /// included (adaptive sampling traces their centres); `false` where the tree is walked.
-    fn gather_eye_leaves(&mut self, tile: Tile) -> bool {
+    fn cut_for_eye_rays(&mut self, tile: Tile) -> bool {
         let scene = self.scene;
         let (x0, y0) = (f64::from(tile.x0) - 1.0, f64::from(tile.y0) - 1.0);
         let (x1, y1) = (
@@ -427,9 +427,7 @@ impl<'a> Worker<'a> {
             camera.toward(x1, y1),
             camera.toward(x0, y1),
         ]);
-        scene
-            .bvh
-            .gather_frustum(&frustum, &mut self.stack, &mut self.eye_list)
+        scene.bvh.gather_frustum(&frustum, &mut self.eye_cut)
     }
 
     /// The eye ray of one sample.
@@ -491,9 +489,9 @@ impl<'a> Worker<'a> {
     fn trace_object(&mut self, ray: ObjectRay) {
         self.count_ray();
         let scene = self.scene;
-        // Eye rays (all from this tile) test the tile's leaves where it has a list.
-        let walk = if ray.depth == 0 && self.eye_listed {
-            Walk::Listed(&self.eye_list)
+        // Eye rays (all from this tile) start from the tile's cut where it has one.
+        let walk = if ray.depth == 0 && self.eye_cut_made {
+            Walk::Cut(&self.eye_cut, &mut self.stack)
         } else {
             Walk::Tree(&mut self.stack)
         };
@@ -688,7 +686,6 @@ impl<'a> Worker<'a> {
         self.lights.drain_runs(super::shafts::BATCH, |batch| {
             shafts.prepare(
                 scene,
-                stack,
                 batch.iter().map(|ray| ShadowRay {
                     light: ray.light,
                     o: ray.o,
@@ -699,8 +696,8 @@ impl<'a> Worker<'a> {
             for ray in batch {
                 traced += 1;
                 let blocker = &mut blockers[ray.light as usize];
-                let walk = match shafts.list(ray.light) {
-                    Some(list) => Walk::Listed(list),
+                let walk = match shafts.cut(ray.light) {
+                    Some(cut) => Walk::Cut(cut, &mut *stack),
                     None => Walk::Tree(&mut *stack),
                 };
                 let (o, d, t_max, w_max) = (ray.o, ray.d, ray.t_max, ray.w_max);

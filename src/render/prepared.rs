@@ -8,7 +8,7 @@
 use glam::{DVec3, Vec3, Vec3A, Vec4};
 use rayon::prelude::*;
 
-use super::bvh::{Aabb, BoxRay, Bvh, GROUP, HOLE, LeafList, TraversalStack, Visit, round_up_f32};
+use super::bvh::{Aabb, BoxRay, Bvh, Cut, GROUP, HOLE, TraversalStack, Visit, round_up_f32};
 use super::camera::PinholeCamera;
 use super::film::{OutOfMemory, try_buffer};
 use super::light::{Exponent, PreparedLight};
@@ -562,7 +562,7 @@ impl PreparedScene {
     }
 
     /// [`PreparedScene::transmittance_with`], the leaves found by `walk`: a shaft's list
-    /// ([`Bvh::gather`]) gives the tree's answer, bit for bit (see `bvh/list.rs`).
+    /// ([`Bvh::gather`]) gives the tree's answer, bit for bit (see `bvh/cut.rs`).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn transmittance_by(
@@ -656,8 +656,9 @@ impl PreparedScene {
 pub enum Walk<'a> {
     /// The whole tree, from the root, with a caller-kept stack.
     Tree(&'a mut TraversalStack),
-    /// The leaves of a list gathered for a region holding the ray (a shaft, a frustum).
-    Listed(&'a LeafList),
+    /// From a cut of the tree by a region holding the ray (a shaft, a frustum), with a
+    /// caller-kept stack.
+    Cut(&'a Cut, &'a mut TraversalStack),
 }
 
 impl Walk<'_> {
@@ -672,7 +673,7 @@ impl Walk<'_> {
     ) {
         match self {
             Walk::Tree(stack) => bvh.traverse(ray, t_max, stack, leaf),
-            Walk::Listed(list) => list.traverse(ray, t_max, leaf),
+            Walk::Cut(cut, stack) => bvh.traverse_cut(cut, ray, t_max, stack, leaf),
         }
     }
 
@@ -681,7 +682,7 @@ impl Walk<'_> {
     fn visit(self, bvh: &Bvh, ray: &BoxRay, t_max: f32, leaf: impl FnMut(usize, usize) -> Visit) {
         match self {
             Walk::Tree(stack) => bvh.traverse_any_order(ray, t_max, stack, leaf),
-            Walk::Listed(list) => list.traverse(ray, t_max, leaf),
+            Walk::Cut(cut, stack) => bvh.traverse_cut_any_order(cut, ray, t_max, stack, leaf),
         }
     }
 }

@@ -12,14 +12,14 @@
 //! lengths, so the tree of a scene scaled by 2^k is the same tree.
 
 mod build;
+mod cut;
 mod frustum;
-mod list;
 mod refit;
 mod shaft;
 mod split;
 
+pub use cut::Cut;
 pub use frustum::Frustum;
-pub use list::LeafList;
 pub use shaft::Shaft;
 
 use glam::{DVec3, Vec3, Vec3A, Vec4};
@@ -39,8 +39,9 @@ const BINS: usize = 12;
 /// stack of [`STACK`] entries cannot overflow (it holds at most one entry per level).
 const SAH_DEPTH: u32 = 40;
 /// Traversal stack entries. The wide tree is no deeper than the binary one (at most 72 levels,
-/// see [`SAH_DEPTH`]), and each node visit pops one entry and pushes at most four, so the stack
-/// holds at most `3 · 72 + 1 = 217` entries.
+/// see [`SAH_DEPTH`]), and each node visit pops one entry and pushes at most four; a walk
+/// starts with at most [`cut::MAX_ENTRIES`] = 16 entries, so the stack holds at most
+/// `16 + 3 · 72 = 232` entries.
 const STACK: usize = 256;
 /// Children per wide node: the lanes of an SSE register.
 const WIDTH: usize = 4;
@@ -251,8 +252,8 @@ pub enum Visit {
 }
 
 impl Bvh {
-    /// Whether lists of leaves (`list.rs`) can save anything: a tree of one node (or one leaf)
-    /// is walked as cheaply as a list of its leaves.
+    /// Whether a cut (`cut.rs`) can save anything: a tree of one node (or one leaf) is walked
+    /// as cheaply as a list of its leaves.
     pub fn has_inner_nodes(&self) -> bool {
         self.single_leaf == 0 && self.nodes.len() >= 2
     }
@@ -267,7 +268,7 @@ impl Bvh {
         stack: &mut TraversalStack,
         leaf: impl FnMut(usize, usize) -> Visit,
     ) {
-        self.walk::<true>(ray, t_max, stack, leaf);
+        self.walk::<true>(ray, t_max, None, stack, leaf);
     }
 
     /// Visits, in no particular (but a fixed) order, the leaves whose boxes the ray meets within
@@ -280,14 +281,44 @@ impl Bvh {
         stack: &mut TraversalStack,
         leaf: impl FnMut(usize, usize) -> Visit,
     ) {
-        self.walk::<false>(ray, t_max, stack, leaf);
+        self.walk::<false>(ray, t_max, None, stack, leaf);
     }
 
+    /// [`Bvh::traverse`] from a cut of the tree by a region holding the ray ([`Cut`]).
+    #[inline]
+    pub fn traverse_cut(
+        &self,
+        cut: &Cut,
+        ray: &BoxRay,
+        t_max: f32,
+        stack: &mut TraversalStack,
+        leaf: impl FnMut(usize, usize) -> Visit,
+    ) {
+        self.walk::<true>(ray, t_max, Some(cut), stack, leaf);
+    }
+
+    /// [`Bvh::traverse_any_order`] from a cut of the tree by a region holding the ray: the
+    /// same leaves in the same order, less those outside the region.
+    #[inline]
+    pub fn traverse_cut_any_order(
+        &self,
+        cut: &Cut,
+        ray: &BoxRay,
+        t_max: f32,
+        stack: &mut TraversalStack,
+        leaf: impl FnMut(usize, usize) -> Visit,
+    ) {
+        self.walk::<false>(ray, t_max, Some(cut), stack, leaf);
+    }
+
+    /// The walk, from the root or from a cut's entries (which are, like a node's children,
+    /// boxes to test before going below them).
     #[inline(always)]
     fn walk<const NEAR_FIRST: bool>(
         &self,
         ray: &BoxRay,
         t_max: f32,
+        cut: Option<&Cut>,
         stack: &mut TraversalStack,
         mut leaf: impl FnMut(usize, usize) -> Visit,
     ) {
@@ -301,54 +332,67 @@ impl Bvh {
         let mut limit = t_max;
         let stack = &mut stack.0;
         let mut sp = 0usize;
-        let mut current = 0usize;
-        loop {
-            let node = &self.nodes[current];
-            let (mut mask, enter) = ray.hits4(node, limit);
-            // As an array: indexing the vector by a variable lane goes through a jump table.
-            let enter = enter.to_array();
-            // The children met. Near first: nearest last, so that it is popped first (an
-            // insertion sort of at most four; equal distances keep lane order, so the order is
-            // deterministic).
-            let base = sp;
-            while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                let entry = Pending {
-                    first: node.first[lane],
-                    count: u32::from(node.count[lane]),
-                    enter: enter[lane & 3],
-                };
-                let mut at = sp;
-                if NEAR_FIRST {
-                    while at > base && stack[at - 1].enter < entry.enter {
-                        stack[at] = stack[at - 1];
-                        at -= 1;
-                    }
-                }
-                stack[at] = entry;
-                sp += 1;
-            }
-            loop {
-                if sp == 0 {
-                    return;
-                }
-                sp -= 1;
-                let entry = stack[sp];
-                // A hit found since this child was pushed may now lie before its box.
-                if NEAR_FIRST && entry.enter > limit {
-                    continue;
-                }
-                if entry.count == 0 {
-                    current = entry.first as usize;
-                    break;
-                }
-                match leaf(entry.first as usize, entry.count as usize) {
-                    Visit::Continue(t) => limit = t,
-                    Visit::Stop => return,
+        match cut {
+            None => push_met::<NEAR_FIRST>(ray, stack, &mut sp, 0, &self.nodes[0], limit),
+            // All the cut's entries sorted together, as one node's children are.
+            Some(cut) => {
+                for node in cut.nodes() {
+                    push_met::<NEAR_FIRST>(ray, stack, &mut sp, 0, node, limit);
                 }
             }
         }
+        while sp > 0 {
+            sp -= 1;
+            let entry = stack[sp];
+            // A hit found since this child was pushed may now lie before its box.
+            if NEAR_FIRST && entry.enter > limit {
+                continue;
+            }
+            if entry.count == 0 {
+                let (node, base) = (&self.nodes[entry.first as usize], sp);
+                push_met::<NEAR_FIRST>(ray, stack, &mut sp, base, node, limit);
+                continue;
+            }
+            match leaf(entry.first as usize, entry.count as usize) {
+                Visit::Continue(t) => limit = t,
+                Visit::Stop => return,
+            }
+        }
+    }
+}
+
+/// Pushes the lanes of `node` the ray meets within `limit`. Near first: nearest last, so that
+/// it is popped first (an insertion sort above `base`; equal distances keep lane order, so the
+/// order is deterministic).
+#[inline(always)]
+fn push_met<const NEAR_FIRST: bool>(
+    ray: &BoxRay,
+    stack: &mut [Pending; STACK],
+    sp: &mut usize,
+    base: usize,
+    node: &WideNode,
+    limit: f32,
+) {
+    let (mut mask, enter) = ray.hits4(node, limit);
+    // As an array: indexing the vector by a variable lane goes through a jump table.
+    let enter = enter.to_array();
+    while mask != 0 {
+        let lane = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        let entry = Pending {
+            first: node.first[lane],
+            count: u32::from(node.count[lane]),
+            enter: enter[lane & 3],
+        };
+        let mut at = *sp;
+        if NEAR_FIRST {
+            while at > base && stack[at - 1].enter < entry.enter {
+                stack[at] = stack[at - 1];
+                at -= 1;
+            }
+        }
+        stack[at] = entry;
+        *sp += 1;
     }
 }
 

@@ -2,12 +2,12 @@
 //! Radiosity"): the light rays of a batch toward one light lie in one convex region — the hull
 //! of their origins' box and their ends' box, or for a directional light the origins' box swept
 //! along the light's direction. The leaves of the tree whose boxes meet that region are found
-//! once for the batch; each ray then tests only those, instead of walking the tree from the
-//! root.
+//! once for the batch, as a cut of the tree (`cut.rs`); each ray then walks from there, instead
+//! of from the root.
 //!
-//! A ray tested against the list finds the same crossings as the walk, in the same order: a
-//! leaf left out of the list has a box outside the region, so it holds nothing the ray crosses;
-//! the list keeps the walk's depth-first order (children pushed in lane order, the last popped
+//! A ray walked from the cut finds the same crossings as the walk, in the same order: a subtree
+//! left out of the cut has a box outside the region, so it holds nothing the ray crosses; the
+//! cut keeps the walk's depth-first order (children pushed in lane order, the last popped
 //! first), so the crossings multiply the transmission in the walk's order and the first blocker
 //! found is the walk's. So a render is the same, bit for bit, with or without shafts, however
 //! the rays were batched.
@@ -210,7 +210,7 @@ fn scale(boxes: &[Aabb]) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{BoxRay, Bvh, LeafList, TraversalStack, Visit};
+    use super::super::{BoxRay, Bvh, Cut, TraversalStack, Visit};
     use super::*;
 
     fn rng(seed: u64) -> impl FnMut() -> f32 {
@@ -232,11 +232,12 @@ mod tests {
             .collect()
     }
 
-    /// Forty origins on a small patch of the ground, as one batch of a tile's hits.
-    fn patch(next: &mut impl FnMut() -> f32) -> Vec<Vec3> {
+    /// Forty origins on a patch of the ground (2 by 2 units, times `spread`), as one batch of a
+    /// tile's hits.
+    fn patch(next: &mut impl FnMut() -> f32, spread: f32) -> Vec<Vec3> {
         let corner = Vec3::new(next() * 180.0 - 90.0, 0.0, next() * 180.0 - 90.0);
         (0..40)
-            .map(|_| corner + Vec3::new(next() * 2.0, next() * 0.5, next() * 2.0))
+            .map(|_| corner + Vec3::new(next() * 2.0, next() * 0.5, next() * 2.0) * spread)
             .collect()
     }
 
@@ -255,28 +256,32 @@ mod tests {
         seen
     }
 
-    fn listed(list: &LeafList, ray: &BoxRay, t_max: f32) -> Vec<(usize, usize)> {
+    /// The leaves the walk from the cut visits for a ray, in its order.
+    fn from_cut(bvh: &Bvh, cut: &Cut, ray: &BoxRay, t_max: f32) -> Vec<(usize, usize)> {
         let mut seen = Vec::new();
-        list.traverse(ray, t_max, |f, c| {
+        let mut stack = TraversalStack::default();
+        bvh.traverse_cut_any_order(cut, ray, t_max, &mut stack, |f, c| {
             seen.push((f, c));
             Visit::Continue(t_max)
         });
         seen
     }
 
-    /// Every leaf the walk visits whose box the ray's segment really meets (in f64, with a
-    /// margin) is listed, and the listed leaves come in the walk's order.
-    fn check(bvh: &Bvh, list: &LeafList, o: Vec3, d: Vec3, t_max: f32, boxes: &[Aabb]) {
+    /// Walked from the cut, a ray visits leaves the walk visits, in the walk's order (a box
+    /// holds the boxes below it, and the f32 slab test keeps that order), and none that the
+    /// ray's segment really meets (in f64, with a margin) is left out.
+    fn check(bvh: &Bvh, cut: &Cut, o: Vec3, d: Vec3, t_max: f32, boxes: &[Aabb]) {
         let ray = BoxRay::new(o, d);
         let walk = walked(bvh, &ray, t_max);
-        let from_list = listed(list, &ray, t_max);
-        // In the walk's order: the listed leaves the walk visits are a subsequence of it.
-        let common: Vec<_> = from_list.iter().filter(|l| walk.contains(l)).collect();
+        let cut_walk = from_cut(bvh, cut, &ray, t_max);
         let mut at = 0;
-        for l in &common {
-            at += walk[at..].iter().position(|w| w == *l).expect("same order") + 1;
+        for l in &cut_walk {
+            at += walk[at..]
+                .iter()
+                .position(|w| w == l)
+                .expect("the walk's, in order")
+                + 1;
         }
-        // Nothing the segment meets is left out.
         let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
         let end = if t_max.is_finite() {
             f64::from(t_max)
@@ -289,7 +294,7 @@ mod tests {
                 i != super::super::HOLE && segment_meets(o64, d64, end, boxes[i as usize])
             });
             if meets {
-                assert!(from_list.contains(&(first, count)), "leaf {first} left out");
+                assert!(cut_walk.contains(&(first, count)), "leaf {first} left out");
             }
         }
     }
@@ -316,15 +321,17 @@ mod tests {
     }
 
     #[test]
-    fn a_point_lights_shaft_lists_every_leaf_its_rays_meet() {
+    fn a_point_lights_shaft_keeps_every_leaf_its_rays_meet() {
         let mut next = rng(0x1234_5678_9abc_def1);
         let boxes = field(3000, &mut next);
         let bvh = Bvh::build(&boxes).unwrap();
-        let mut list = LeafList::default();
-        let (mut gathered, mut tested) = (0, 0);
-        for _ in 0..300 {
+        let mut cut = Cut::default();
+        let (mut leaves_only, mut with_subtrees) = (0, 0);
+        for k in 0..300 {
             let light = Vec3::new(next() * 100.0 - 50.0, 40.0 + next() * 40.0, next() * 100.0);
-            let origins = patch(&mut next);
+            // Every third batch from a patch fifty times as wide, whose shaft meets many leaves.
+            let spread = if k % 3 == 0 { 50.0 } else { 1.0 };
+            let origins = patch(&mut next, spread);
             let rays: Vec<(Vec3, Vec3, f32)> = origins
                 .iter()
                 .map(|&o| {
@@ -334,33 +341,31 @@ mod tests {
                 .collect();
             let from = bound(rays.iter().map(|r| r.0));
             let to = bound(rays.iter().map(|r| r.0 + r.2 * r.1));
-            if !bvh.gather(
-                &Shaft::between(from, to),
-                &mut TraversalStack::default(),
-                &mut list,
-            ) {
-                continue;
+            assert!(bvh.gather(&Shaft::between(from, to), &mut cut));
+            if cut.subtrees() == 0 {
+                leaves_only += 1;
+            } else {
+                with_subtrees += 1;
             }
-            gathered += 1;
             for &(o, d, t) in &rays {
-                check(&bvh, &list, o, d, t, &boxes);
-                tested += 1;
+                check(&bvh, &cut, o, d, t, &boxes);
             }
         }
-        // Most batches fit a list (of at most 16 of the tree's 750 leaves).
+        // Most narrow shafts' cuts are leaves (at most 16 of the tree's 750); the wide ones
+        // stop higher.
         assert!(
-            gathered > 200 && tested > 8000,
-            "{gathered} lists, {tested} rays"
+            leaves_only > 150 && with_subtrees > 80,
+            "{leaves_only} cuts of leaves, {with_subtrees} with subtrees"
         );
     }
 
     #[test]
-    fn a_directional_lights_shaft_lists_every_leaf_its_rays_meet() {
+    fn a_directional_lights_shaft_keeps_every_leaf_its_rays_meet() {
         let mut next = rng(0x0fed_cba9_8765_4321);
         let boxes = field(3000, &mut next);
         let bvh = Bvh::build(&boxes).unwrap();
-        let mut list = LeafList::default();
-        let mut gathered = 0;
+        let mut cut = Cut::default();
+        let (mut leaves_only, mut with_subtrees) = (0, 0);
         for k in 0..300 {
             let d = if k % 10 == 0 {
                 // Straight up: the sweep is along one axis.
@@ -368,38 +373,50 @@ mod tests {
             } else {
                 Vec3::new(next() - 0.5, 1.0, next() - 0.5).normalize()
             };
-            let origins = patch(&mut next);
+            let spread = if k % 3 == 0 { 50.0 } else { 1.0 };
+            let origins = patch(&mut next, spread);
             let from = bound(origins.iter().copied());
-            if !bvh.gather(
-                &Shaft::along(from, d),
-                &mut TraversalStack::default(),
-                &mut list,
-            ) {
-                continue;
+            assert!(bvh.gather(&Shaft::along(from, d), &mut cut));
+            if cut.subtrees() == 0 {
+                leaves_only += 1;
+            } else {
+                with_subtrees += 1;
             }
-            gathered += 1;
             for &o in &origins {
-                check(&bvh, &list, o, d, f32::INFINITY, &boxes);
+                check(&bvh, &cut, o, d, f32::INFINITY, &boxes);
             }
         }
-        assert!(gathered > 200, "{gathered} lists");
+        assert!(
+            leaves_only > 150 && with_subtrees > 80,
+            "{leaves_only} cuts of leaves, {with_subtrees} with subtrees"
+        );
     }
 
-    /// A shaft over the whole scene lists too much, and the tree is walked instead.
+    /// A shaft over the whole scene cuts the tree near the root, and rays walked from there
+    /// still visit every leaf they meet, in the walk's order.
     #[test]
-    fn a_wide_shaft_gives_up() {
+    fn a_wide_shaft_cuts_near_the_root() {
         let mut next = rng(7);
         let boxes = field(3000, &mut next);
         let bvh = Bvh::build(&boxes).unwrap();
         let all = boxes.iter().fold(Aabb::EMPTY, |a, &b| a.union(b));
-        let light = Aabb {
-            min: Vec3::splat(500.0),
-            max: Vec3::splat(500.0),
-        };
-        assert!(!bvh.gather(
-            &Shaft::between(all, light),
-            &mut TraversalStack::default(),
-            &mut LeafList::default()
+        let light = Vec3::splat(500.0);
+        let mut cut = Cut::default();
+        assert!(bvh.gather(
+            &Shaft::between(
+                all,
+                Aabb {
+                    min: light,
+                    max: light
+                }
+            ),
+            &mut cut
         ));
+        assert!(cut.subtrees() > 0);
+        for _ in 0..500 {
+            let o = all.min + (all.max - all.min) * Vec3::new(next(), next(), next());
+            let to = light - o;
+            check(&bvh, &cut, o, to.normalize(), to.length() * 0.999, &boxes);
+        }
     }
 }

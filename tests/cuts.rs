@@ -1,8 +1,9 @@
-//! Lists of leaves (`render/bvh/list.rs`) give the walk's answers: a batch's shaft for its
-//! light rays, a tile's frustum for its eye rays.
+//! Cuts of the tree (`render/bvh/cut.rs`) give the walk's answers: a batch's shaft for its
+//! light rays, a tile's frustum for its eye rays, whether the cut is all leaves or stops at
+//! subtrees.
 
 use glam::{DVec3, Vec3};
-use rayq::render::bvh::{Aabb, Frustum, LeafList, Shaft, TraversalStack};
+use rayq::render::bvh::{Aabb, Cut, Frustum, Shaft, TraversalStack};
 use rayq::render::prepared::{NO_OBJECT, PreparedScene, Shadow, Walk};
 use rayq::scene::{Material, Plane, Sphere};
 
@@ -19,12 +20,13 @@ fn rng(seed: u64) -> impl FnMut() -> f64 {
     }
 }
 
-/// A light ray tested against its shaft's list of leaves (`bvh/shaft.rs`) gets the walk's
-/// answer, bit for bit — the same transmission through the same transparent spheres in the
-/// same order, the same cutoff, the same blocker left in the cache — for a positional and a
-/// directional light, in batches of rays from patches of the ground.
+/// A light ray walked from its shaft's cut (`bvh/shaft.rs`) gets the walk's answer, bit for
+/// bit — the same transmission through the same transparent spheres in the same order, the
+/// same cutoff, the same blocker left in the cache — for a positional and a directional light,
+/// in batches of rays from patches of the ground, small ones (cuts of leaves) and wide ones
+/// (cuts that stop at subtrees).
 #[test]
-fn a_shafts_list_gives_the_walks_answer() {
+fn a_shafts_cut_gives_the_walks_answer() {
     let mut scene = empty(8, 8);
     let opaque = add_material(&mut scene, Material::default());
     let glass = [0.5, 0.8, 0.9].map(|transparency| {
@@ -55,17 +57,19 @@ fn a_shafts_list_gives_the_walks_answer() {
     let eye = Vec3::new(0.0, 20.0, -50.0);
     let point = Vec3::new(5.0, 30.0, 4.0) - eye;
     let sun = Vec3::new(-0.3, 1.0, 0.2).normalize();
-    let mut stack = TraversalStack::default();
-    let mut list = LeafList::default();
-    let (mut listed, mut partial, mut blocked, mut cut) = (0, 0, 0, 0);
+    let (mut stack, mut cut_stack) = (TraversalStack::default(), TraversalStack::default());
+    let mut cut = Cut::default();
+    let (mut with_subtrees, mut partial, mut blocked, mut cut_off) = (0, 0, 0, 0);
     for patch in 0..200 {
+        // Every fourth patch twelve times as wide.
+        let size = if patch % 4 == 0 { 36.0 } else { 3.0 };
         let corner = Vec3::new(
             next() as f32 * 56.0 - 28.0,
             0.0,
             next() as f32 * 56.0 - 28.0,
         ) - eye;
         let origins: Vec<Vec3> = (0..30)
-            .map(|_| corner + Vec3::new(next() as f32 * 3.0, 0.0, next() as f32 * 3.0))
+            .map(|_| corner + Vec3::new(next() as f32 * size, 0.0, next() as f32 * size))
             .collect();
         let directional = patch % 2 == 1;
         let rays: Vec<(Vec3, Vec3, f32)> = origins
@@ -97,12 +101,10 @@ fn a_shafts_list_gives_the_walks_answer() {
         } else {
             Shaft::between(from, bound(&mut rays.iter().map(|r| r.0 + r.2 * r.1)))
         };
-        if !prepared.bvh.gather(&shaft, &mut stack, &mut list) {
-            continue;
-        }
-        listed += 1;
+        assert!(prepared.bvh.gather(&shaft, &mut cut));
+        with_subtrees += usize::from(cut.subtrees() > 0);
         // The cache carried along the batch, as a worker carries it.
-        let (mut walk_cache, mut list_cache) = (NO_OBJECT, NO_OBJECT);
+        let (mut walk_cache, mut cut_cache) = (NO_OBJECT, NO_OBJECT);
         for &(o, d, t_max) in &rays {
             for w_max in [1.0, 0.3] {
                 let walked = prepared.transmittance_with(
@@ -120,32 +122,36 @@ fn a_shafts_list_gives_the_walks_answer() {
                     t_max,
                     w_max,
                     NO_OBJECT,
-                    Walk::Listed(&list),
-                    &mut list_cache,
+                    Walk::Cut(&cut, &mut cut_stack),
+                    &mut cut_cache,
                 );
                 assert_eq!(from_list, walked, "patch {patch}, ray from {o}");
-                assert_eq!(list_cache, walk_cache, "patch {patch}, ray from {o}");
+                assert_eq!(cut_cache, walk_cache, "patch {patch}, ray from {o}");
                 match walked {
                     Shadow::Clear(t) if t < 1.0 => partial += 1,
-                    Shadow::Blocked if w_max < 1.0 => cut += 1,
+                    Shadow::Blocked if w_max < 1.0 => cut_off += 1,
                     Shadow::Blocked => blocked += 1,
                     Shadow::Clear(_) => {}
                 }
             }
         }
     }
-    // Most batches had a list, and the rays met every case.
+    // Cuts of both kinds, and the rays met every case.
     assert!(
-        listed > 100 && partial > 200 && blocked > 100 && cut > 100,
-        "{listed} lists: {partial} partial, {blocked} blocked, {cut} cut off"
+        with_subtrees > 20
+            && with_subtrees < 180
+            && partial > 200
+            && blocked > 100
+            && cut_off > 100,
+        "{with_subtrees} cuts with subtrees: {partial} partial, {blocked} blocked, {cut_off} cut off"
     );
 }
 
-/// An eye ray tested against its tile's frustum list gets the walk's nearest hit, ties between
-/// coincident spheres included (the lower slot wins in both), for every tile whose frustum
-/// holds few enough leaves.
+/// An eye ray walked from its tile's frustum cut gets the walk's nearest hit, ties between
+/// coincident spheres included (the lower slot wins in both), for every tile, whether its cut
+/// is all leaves or stops at subtrees.
 #[test]
-fn a_tiles_list_gives_the_walks_nearest_hit() {
+fn a_tiles_cut_gives_the_walks_nearest_hit() {
     let (width, height) = (320, 192);
     let mut scene = empty(width, height);
     let m: Vec<u32> = (0..8)
@@ -190,9 +196,9 @@ fn a_tiles_list_gives_the_walks_nearest_hit() {
     scene.camera.fov = 40.0;
     let prepared = PreparedScene::new(&scene);
     let camera = &prepared.camera;
-    let mut stack = TraversalStack::default();
-    let mut list = LeafList::default();
-    let (mut tiles, mut spheres, mut planes, mut ties) = (0, 0, 0, 0);
+    let (mut stack, mut cut_stack) = (TraversalStack::default(), TraversalStack::default());
+    let mut cut = Cut::default();
+    let (mut tiles, mut with_subtrees, mut spheres, mut planes, mut ties) = (0, 0, 0, 0, 0);
     for ty in (0..height).step_by(32) {
         for tx in (0..width).step_by(32) {
             let (x0, y0) = (f64::from(tx) - 1.0, f64::from(ty) - 1.0);
@@ -203,10 +209,9 @@ fn a_tiles_list_gives_the_walks_nearest_hit() {
                 camera.toward(x1, y1),
                 camera.toward(x0, y1),
             ]);
-            if !prepared.bvh.gather_frustum(&frustum, &mut stack, &mut list) {
-                continue;
-            }
+            assert!(prepared.bvh.gather_frustum(&frustum, &mut cut));
             tiles += 1;
+            with_subtrees += usize::from(cut.subtrees() > 0);
             // The ring of pixels around the tile too, and samples off the centre.
             for y in ty.saturating_sub(1)..(ty + 33).min(height) {
                 for x in tx.saturating_sub(1)..(tx + 33).min(width) {
@@ -216,8 +221,9 @@ fn a_tiles_list_gives_the_walks_nearest_hit() {
                             .as_vec3()
                             .normalize();
                         let walked = prepared.closest_hit_with(Vec3::ZERO, d, &mut stack);
-                        let listed = prepared.closest_hit_by(Vec3::ZERO, d, Walk::Listed(&list));
-                        assert_eq!(listed, walked, "pixel {x},{y} sample {sample}");
+                        let from_cut =
+                            prepared.closest_hit_by(Vec3::ZERO, d, Walk::Cut(&cut, &mut cut_stack));
+                        assert_eq!(from_cut, walked, "pixel {x},{y} sample {sample}");
                         let Some(hit) = walked else { continue };
                         if prepared.is_plane(hit.object) {
                             planes += 1;
@@ -244,7 +250,8 @@ fn a_tiles_list_gives_the_walks_nearest_hit() {
         }
     }
     assert!(
-        tiles > 20 && spheres > 2000 && planes > 2000 && ties > 100,
-        "{tiles} tiles listed: {spheres} sphere hits ({ties} on twins), {planes} plane hits"
+        with_subtrees > 5 && with_subtrees < tiles && spheres > 2000 && planes > 2000 && ties > 100,
+        "{tiles} tiles, {with_subtrees} cut at subtrees: {spheres} sphere hits ({ties} on twins), \
+         {planes} plane hits"
     );
 }
