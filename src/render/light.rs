@@ -59,6 +59,8 @@ impl Exponent {
     /// 1024, a sixtieth of an 8-bit step at most); past it `powf`, correctly rounded to within
     /// an ulp, is worth its cost. Scenes rarely go past OpenGL's 128.
     pub const MAX_WHOLE: u32 = 1024;
+    /// Exponents below `2^FIXED_STEPS` are raised in that many steps, unrolled.
+    const FIXED_STEPS: u32 = 8;
 
     /// The exponent `e`.
     pub fn new(e: f32) -> Self {
@@ -73,6 +75,22 @@ impl Exponent {
     #[inline(always)]
     pub fn raise(self, x: f32) -> f32 {
         match self {
+            // Exponents below 2^8 (OpenGL's range and a little beyond) in a fixed eight
+            // steps, the unset bits skipped as in the loop below, so the products are the
+            // same: unrolled, each bit's test is a branch of its own, which a predictor learns
+            // for a material's exponent, where the loop's one test of every bit is a pattern
+            // (40 = 101000b) that it often misses.
+            Exponent::Whole(n) if n < 1 << Self::FIXED_STEPS => {
+                let mut base = x;
+                let mut acc = 1.0;
+                for bit in 0..Self::FIXED_STEPS {
+                    if n >> bit & 1 == 1 {
+                        acc *= base;
+                    }
+                    base *= base;
+                }
+                acc
+            }
             Exponent::Whole(mut n) => {
                 let mut base = x;
                 let mut acc = 1.0;
@@ -157,7 +175,20 @@ mod tests {
         // the squarings after it, n − 1 in all (Higham, "Accuracy and Stability of Numerical
         // Algorithms", §3.1); so 0 for n = 0 and 1, where the result is exact.
         let gamma = |k: u32| f64::from(k) * u / (1.0 - f64::from(k) * u);
-        for n in [0u32, 1, 2, 3, 7, 60, 128, 1000, Exponent::MAX_WHOLE] {
+        for n in [
+            0u32,
+            1,
+            2,
+            3,
+            7,
+            40,
+            60,
+            128,
+            255,
+            256,
+            1000,
+            Exponent::MAX_WHOLE,
+        ] {
             let e = Exponent::new(n as f32);
             assert_eq!(e, Exponent::Whole(n));
             // A grid over [0, 1], and the cosines just below 1 where high powers stay large.
