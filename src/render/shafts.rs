@@ -4,7 +4,7 @@
 //! levels above the cut skipped where it meets many. Since a cut gives the walk's answer, none
 //! of this changes a pixel.
 
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 
 use super::bvh::{Aabb, Cut, Shaft};
 use super::prepared::PreparedScene;
@@ -39,8 +39,8 @@ pub struct Shafts {
     /// Whether every ray of the light in the batch is one its shaft describes: along the
     /// light's direction, if it is directional.
     usable: Vec<bool>,
-    /// Per light, the direction of its rays if it is directional.
-    direction: Vec<Option<Vec3>>,
+    /// Per light, whether it is directional, and then the direction of its rays (else zero).
+    along: Vec<(bool, Vec3A)>,
 }
 
 impl Shafts {
@@ -57,10 +57,19 @@ impl Shafts {
             from: vec![EMPTY; n],
             to: vec![EMPTY; n],
             usable: vec![true; n],
-            direction: scene
+            along: scene
                 .lights
                 .iter()
-                .map(|l| l.directional.then_some(l.position))
+                .map(|l| {
+                    (
+                        l.directional,
+                        if l.directional {
+                            l.position.into()
+                        } else {
+                            Vec3A::ZERO
+                        },
+                    )
+                })
                 .collect(),
         }
     }
@@ -75,13 +84,15 @@ impl Shafts {
         self.usable.fill(true);
         // A ray that is not finite is not walked at all; one that overflows makes its bounds
         // infinite, and an infinite shaft culls nothing.
+        // Both boxes and the direction's test for every ray, whichever kind its light is, with
+        // no branch on it: consecutive rays go to different lights, in no pattern a predictor
+        // learns. A directional light's far ends are infinite, and its `to` is not used.
         for ray in rays {
             let l = ray.light as usize;
             self.from[l] = grow(self.from[l], ray.o);
-            match self.direction[l] {
-                Some(d) => self.usable[l] &= ray.d == d,
-                None => self.to[l] = grow(self.to[l], ray.o + ray.t_max * ray.d),
-            }
+            self.to[l] = grow(self.to[l], ray.o + ray.t_max * ray.d);
+            let (directional, d) = self.along[l];
+            self.usable[l] &= !directional | Vec3A::from(ray.d).cmpeq(d).all();
         }
         for l in 0..self.cuts.len() {
             self.listed[l] = false;
@@ -90,9 +101,9 @@ impl Shafts {
             if from.min.x > from.max.x || !self.usable[l] {
                 continue;
             }
-            let shaft = match self.direction[l] {
-                Some(d) => Shaft::along(from, d),
-                None => Shaft::between(from, self.to[l]),
+            let shaft = match self.along[l] {
+                (true, d) => Shaft::along(from, d.into()),
+                (false, _) => Shaft::between(from, self.to[l]),
             };
             self.listed[l] = scene.bvh.gather(&shaft, &mut self.cuts[l]);
         }
