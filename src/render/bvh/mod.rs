@@ -102,10 +102,19 @@ fn round_up(x: DVec3) -> Vec3 {
 }
 
 /// The smallest f32 not below `x` (infinity stays infinity).
+///
+/// Without a branch: whether the nearest f32 rounded down is as likely as not for a ray's
+/// distance to its hit, so a branch on it is mispredicted half the time. One step up is one
+/// unit of the bits away from zero for a positive `f`, toward it for a negative one; `f` is
+/// never −0 when it rounded down (it is then at least +0), and from −∞ the step gives
+/// `−f32::MAX`, as `next_up` does.
 #[inline]
 pub(crate) fn round_up_f32(x: f64) -> f32 {
     let f = x as f32;
-    if f64::from(f) < x { f.next_up() } else { f }
+    let bits = f.to_bits();
+    let below = 0u32.wrapping_sub(u32::from(f64::from(f) < x));
+    let step = ((bits as i32 >> 31) as u32 | 1) & below;
+    f32::from_bits(bits.wrapping_add(step))
 }
 
 /// A node of the 4-wide tree: the boxes of up to four children, lane `i` holding child `i`, so
@@ -425,6 +434,41 @@ mod tests {
                 "{v}: {hi}"
             );
         }
+    }
+
+    /// `round_up_f32` is `next_up` where the nearest f32 rounded down, of either sign, at
+    /// zero, the infinities and the largest finite values.
+    #[test]
+    fn round_up_f32_steps_up_only_where_it_rounded_down() {
+        let mut rng = crate::test_rng::XorShift::new(0x2545_f491_4f6c_dd1d);
+        let mut values = vec![
+            0.0,
+            -0.0,
+            1e-50,
+            -1e-50,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::from(f32::MAX) * (1.0 + 1e-12),
+            -f64::from(f32::MAX) * (1.0 + 1e-12),
+            1e300,
+            -1e300,
+            0.1,
+            -0.1,
+            1.0,
+        ];
+        for _ in 0..100_000 {
+            let bits = rng.next_u64();
+            let m = 10f64.powf((bits % 9000) as f64 / 100.0 - 50.0);
+            values.push(if bits & 1 << 40 == 0 { m } else { -m });
+        }
+        for &x in &values {
+            let f = x as f32;
+            let expected = if f64::from(f) < x { f.next_up() } else { f };
+            let got = round_up_f32(x);
+            assert_eq!(got.to_bits(), expected.to_bits(), "{x}");
+            assert!(f64::from(got) >= x, "{x}");
+        }
+        assert!(round_up_f32(f64::NAN).is_nan());
     }
 
     /// Copies where centroids coincide are left out, the first of each kept; a primitive with
