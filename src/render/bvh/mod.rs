@@ -84,37 +84,54 @@ impl Aabb {
     }
 }
 
+/// `f` moved one step toward +∞ (`up`) or −∞ where `when`, else `f`, without a branch: one
+/// step is one unit of the bits, away from zero on the side of the step and toward it on the
+/// other. Where a nearest f32 is stepped back toward `x`, it is never the zero of the wrong
+/// sign (rounding keeps the sign, so −0 never lies below a positive `x`, nor +0 above a
+/// negative one), and from an infinity the step gives the largest finite value, as `next_up`
+/// and `next_down` do.
+#[inline(always)]
+fn step_if(f: f32, when: bool, up: bool) -> f32 {
+    let bits = f.to_bits();
+    // +1 or −1 (all ones) by the sign bit, negated for a step down.
+    let away = (bits as i32 >> 31) as u32 | 1;
+    let step = if up { away } else { away.wrapping_neg() };
+    f32::from_bits(bits.wrapping_add(step & 0u32.wrapping_sub(u32::from(when))))
+}
+
 /// Per component, the largest f32 not above `x`: the nearest, stepped one unit in the last
-/// place down where it rounded up. Converted and compared as whole vectors and chosen by one
-/// select, not a branch a component: the boxes of a million spheres are a pass of their own in
-/// preparation.
+/// place down where it rounded up. Converted and compared as whole vectors, and stepped by bit
+/// arithmetic, not a branch a component (`next_down` tests for NaN, infinities and zero): the
+/// boxes of a million spheres are a pass of their own in preparation, twice.
 fn round_down(x: DVec3) -> Vec3 {
     let f = x.as_vec3();
-    let above = f.as_dvec3().cmpgt(x);
-    Vec3::select(above, f.to_array().map(f32::next_down).into(), f)
+    let above = f.as_dvec3().cmpgt(x).bitmask();
+    Vec3::new(
+        step_if(f.x, above & 1 != 0, false),
+        step_if(f.y, above & 2 != 0, false),
+        step_if(f.z, above & 4 != 0, false),
+    )
 }
 
 /// Per component, the smallest f32 not below `x`.
 fn round_up(x: DVec3) -> Vec3 {
     let f = x.as_vec3();
-    let below = f.as_dvec3().cmplt(x);
-    Vec3::select(below, f.to_array().map(f32::next_up).into(), f)
+    let below = f.as_dvec3().cmplt(x).bitmask();
+    Vec3::new(
+        step_if(f.x, below & 1 != 0, true),
+        step_if(f.y, below & 2 != 0, true),
+        step_if(f.z, below & 4 != 0, true),
+    )
 }
 
 /// The smallest f32 not below `x` (infinity stays infinity).
 ///
 /// Without a branch: whether the nearest f32 rounded down is as likely as not for a ray's
-/// distance to its hit, so a branch on it is mispredicted half the time. One step up is one
-/// unit of the bits away from zero for a positive `f`, toward it for a negative one; `f` is
-/// never −0 when it rounded down (it is then at least +0), and from −∞ the step gives
-/// `−f32::MAX`, as `next_up` does.
+/// distance to its hit, so a branch on it is mispredicted half the time.
 #[inline]
 pub(crate) fn round_up_f32(x: f64) -> f32 {
     let f = x as f32;
-    let bits = f.to_bits();
-    let below = 0u32.wrapping_sub(u32::from(f64::from(f) < x));
-    let step = ((bits as i32 >> 31) as u32 | 1) & below;
-    f32::from_bits(bits.wrapping_add(step))
+    step_if(f, f64::from(f) < x, true)
 }
 
 /// A node of the 4-wide tree: the boxes of up to four children, lane `i` holding child `i`, so
@@ -415,7 +432,9 @@ mod tests {
     fn sphere_boxes_round_outward_by_at_most_one_step() {
         let mut rng = crate::test_rng::XorShift::new(0x9e37_79b9_7f4a_7c15);
         let mut next = || rng.next_u64();
-        let mut values = vec![0.0, -0.0, 1.0, -1.0, 0.1, -0.1, 1e-40, -1e-40, 3e18, -3e18];
+        let mut values = vec![
+            0.0, -0.0, 1.0, -1.0, 0.1, -0.1, 1e-40, -1e-40, 1e-50, -1e-50, 3e18, -3e18, 1e39, -1e39,
+        ];
         for _ in 0..10_000 {
             let bits = next();
             // Random magnitudes from 1e-30 to 1e18, either sign.
