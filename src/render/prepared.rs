@@ -673,7 +673,7 @@ impl Walk<'_> {
     ) {
         match self {
             Walk::Tree(stack) => bvh.traverse(ray, t_max, stack, leaf),
-            Walk::Cut(cut, stack) => bvh.traverse_cut(cut, ray, t_max, stack, leaf),
+            Walk::Cut(cut, stack) => bvh.walk::<true>(ray, t_max, Some(cut), stack, leaf),
         }
     }
 
@@ -682,7 +682,7 @@ impl Walk<'_> {
     fn visit(self, bvh: &Bvh, ray: &BoxRay, t_max: f32, leaf: impl FnMut(usize, usize) -> Visit) {
         match self {
             Walk::Tree(stack) => bvh.traverse_any_order(ray, t_max, stack, leaf),
-            Walk::Cut(cut, stack) => bvh.traverse_cut_any_order(cut, ray, t_max, stack, leaf),
+            Walk::Cut(cut, stack) => bvh.walk::<false>(ray, t_max, Some(cut), stack, leaf),
         }
     }
 }

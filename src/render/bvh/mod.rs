@@ -310,37 +310,13 @@ impl Bvh {
         self.walk::<false>(ray, t_max, None, stack, leaf);
     }
 
-    /// [`Bvh::traverse`] from a cut of the tree by a region holding the ray ([`Cut`]).
-    #[inline]
-    pub fn traverse_cut(
-        &self,
-        cut: &Cut,
-        ray: &BoxRay,
-        t_max: f32,
-        stack: &mut TraversalStack,
-        leaf: impl FnMut(usize, usize) -> Visit,
-    ) {
-        self.walk::<true>(ray, t_max, Some(cut), stack, leaf);
-    }
-
-    /// [`Bvh::traverse_any_order`] from a cut of the tree by a region holding the ray: the
-    /// same leaves in the same order, less those outside the region.
-    #[inline]
-    pub fn traverse_cut_any_order(
-        &self,
-        cut: &Cut,
-        ray: &BoxRay,
-        t_max: f32,
-        stack: &mut TraversalStack,
-        leaf: impl FnMut(usize, usize) -> Visit,
-    ) {
-        self.walk::<false>(ray, t_max, Some(cut), stack, leaf);
-    }
-
-    /// The walk, from the root or from a cut's entries (which are, like a node's children,
-    /// boxes to test before going below them).
+    /// The walk: [`Bvh::traverse`] when `NEAR_FIRST`, else [`Bvh::traverse_any_order`], from
+    /// the root or from a cut of the tree by a region holding the ray ([`Cut`]), whose
+    /// entries are, like a node's children, boxes to test before going below them. From a
+    /// cut, the any-order walk visits the same leaves in the same order, less those outside the
+    /// region.
     #[inline(always)]
-    fn walk<const NEAR_FIRST: bool>(
+    pub(crate) fn walk<const NEAR_FIRST: bool>(
         &self,
         ray: &BoxRay,
         t_max: f32,

@@ -260,7 +260,7 @@ mod tests {
     fn from_cut(bvh: &Bvh, cut: &Cut, ray: &BoxRay, t_max: f32) -> Vec<(usize, usize)> {
         let mut seen = Vec::new();
         let mut stack = TraversalStack::default();
-        bvh.traverse_cut_any_order(cut, ray, t_max, &mut stack, |f, c| {
+        bvh.walk::<false>(ray, t_max, Some(cut), &mut stack, |f, c| {
             seen.push((f, c));
             Visit::Continue(t_max)
         });
