@@ -453,7 +453,7 @@ impl PreparedScene {
 
     /// The nearest hit, the leaves found by `walk`: the least `t`, a plane before a sphere at
     /// the same `t` (planes are tested first) and of two spheres the lower slot, so that the
-    /// answer is the same in any order of visiting the leaves — a frustum's list
+    /// answer is the same in any order of visiting the leaves — a frustum's cut
     /// ([`Bvh::gather_frustum`]) gives the tree's hit.
     #[inline(always)]
     pub fn closest_hit_by(&self, o: Vec3, d: Vec3, walk: Walk<'_>) -> Option<Hit> {
@@ -561,7 +561,7 @@ impl PreparedScene {
         self.transmittance_by(o, d, t_max, w_max, leaving, Walk::Tree(stack), blocker)
     }
 
-    /// [`PreparedScene::transmittance_with`], the leaves found by `walk`: a shaft's list
+    /// [`PreparedScene::transmittance_with`], the leaves found by `walk`: a shaft's cut
     /// ([`Bvh::gather`]) gives the tree's answer, bit for bit (see `bvh/cut.rs`).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]

@@ -33,7 +33,7 @@ pub struct ShadowRay {
 #[derive(Debug, Default)]
 pub struct Shafts {
     cuts: Vec<Cut>,
-    listed: Vec<bool>,
+    has_cut: Vec<bool>,
     from: Vec<Aabb>,
     to: Vec<Aabb>,
     /// Whether every ray of the light in the batch is one its shaft describes: along the
@@ -53,7 +53,7 @@ impl Shafts {
         }
         Shafts {
             cuts: vec![Cut::default(); n],
-            listed: vec![false; n],
+            has_cut: vec![false; n],
             from: vec![EMPTY; n],
             to: vec![EMPTY; n],
             usable: vec![true; n],
@@ -95,7 +95,7 @@ impl Shafts {
             self.usable[l] &= !directional | Vec3A::from(ray.d).cmpeq(d).all();
         }
         for l in 0..self.cuts.len() {
-            self.listed[l] = false;
+            self.has_cut[l] = false;
             let from = self.from[l];
             // No rays toward it in this batch, or one the shaft would not hold.
             if from.min.x > from.max.x || !self.usable[l] {
@@ -105,7 +105,7 @@ impl Shafts {
                 (true, d) => Shaft::along(from, d.into()),
                 (false, _) => Shaft::between(from, self.to[l]),
             };
-            self.listed[l] = scene.bvh.gather(&shaft, &mut self.cuts[l]);
+            self.has_cut[l] = scene.bvh.gather(&shaft, &mut self.cuts[l]);
         }
     }
 
@@ -113,7 +113,7 @@ impl Shafts {
     #[inline]
     pub fn cut(&self, light: u32) -> Option<&Cut> {
         let l = light as usize;
-        self.listed
+        self.has_cut
             .get(l)
             .is_some_and(|&b| b)
             .then(|| &self.cuts[l])

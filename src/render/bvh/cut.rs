@@ -50,17 +50,17 @@ impl Cut {
 
     fn push(&mut self, node: &WideNode, lane: usize) {
         let (k, slot) = (self.entries / WIDTH, self.entries % WIDTH);
-        let list = &mut self.nodes[k];
+        let into = &mut self.nodes[k];
         if slot == 0 {
-            *list = WideNode::EMPTY;
+            *into = WideNode::EMPTY;
         }
         for axis in 0..3 {
-            list.min[axis][slot] = node.min[axis][lane];
-            list.max[axis][slot] = node.max[axis][lane];
+            into.min[axis][slot] = node.min[axis][lane];
+            into.max[axis][slot] = node.max[axis][lane];
         }
-        list.first[slot] = node.first[lane];
-        list.count[slot] = node.count[lane];
-        list.valid |= 1 << slot;
+        into.first[slot] = node.first[lane];
+        into.count[slot] = node.count[lane];
+        into.valid |= 1 << slot;
         self.entries += 1;
     }
 }
