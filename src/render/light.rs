@@ -76,36 +76,31 @@ impl Exponent {
     pub fn raise(self, x: f32) -> f32 {
         match self {
             // Exponents below 2^8 (OpenGL's range and a little beyond) in a fixed eight
-            // steps, the unset bits skipped as in the loop below, so the products are the
-            // same: unrolled, each bit's test is a branch of its own, which a predictor learns
-            // for a material's exponent, where the loop's one test of every bit is a pattern
-            // (40 = 101000b) that it often misses.
+            // steps, which the compiler unrolls: each bit's test is then a branch of its own,
+            // which a predictor learns for a material's exponent, where a loop's one test of
+            // every bit is a pattern (40 = 101000b) that it often misses. The steps past the
+            // top bit multiply nothing in, so the products are the same.
             Exponent::Whole(n) if n < 1 << Self::FIXED_STEPS => {
-                let mut base = x;
-                let mut acc = 1.0;
-                for bit in 0..Self::FIXED_STEPS {
-                    if n >> bit & 1 == 1 {
-                        acc *= base;
-                    }
-                    base *= base;
-                }
-                acc
+                square_and_multiply(x, n, Self::FIXED_STEPS)
             }
-            Exponent::Whole(mut n) => {
-                let mut base = x;
-                let mut acc = 1.0;
-                while n > 0 {
-                    if n & 1 == 1 {
-                        acc *= base;
-                    }
-                    base *= base;
-                    n >>= 1;
-                }
-                acc
-            }
+            Exponent::Whole(n) => square_and_multiply(x, n, u32::BITS - n.leading_zeros()),
             Exponent::Real(e) => x.powf(e),
         }
     }
+}
+
+/// `x^n` by square-and-multiply over the low `steps` bits of `n` (all of its bits).
+#[inline(always)]
+fn square_and_multiply(x: f32, n: u32, steps: u32) -> f32 {
+    let mut base = x;
+    let mut acc = 1.0;
+    for bit in 0..steps {
+        if n >> bit & 1 == 1 {
+            acc *= base;
+        }
+        base *= base;
+    }
+    acc
 }
 
 /// The light as seen from a surface point.

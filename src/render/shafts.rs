@@ -82,11 +82,11 @@ impl Shafts {
         self.from.fill(EMPTY);
         self.to.fill(EMPTY);
         self.usable.fill(true);
-        // A ray that is not finite is not walked at all; one that overflows makes its bounds
-        // infinite, and an infinite shaft culls nothing.
         // Both boxes and the direction's test for every ray, whichever kind its light is, with
         // no branch on it: consecutive rays go to different lights, in no pattern a predictor
-        // learns. A directional light's far ends are infinite, and its `to` is not used.
+        // learns (a directional light's far ends are not finite, and its `to` is not used). A
+        // ray that is not finite is not walked at all; one that overflows makes its bounds
+        // infinite, and an infinite shaft culls nothing.
         for ray in rays {
             let l = ray.light as usize;
             self.from[l] = grow(self.from[l], ray.o);
