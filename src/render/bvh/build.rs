@@ -42,10 +42,7 @@ impl Bvh {
         if !boxes.is_empty() {
             // Filled on rayon's threads: in a fresh process, first touching these pages is
             // most of their cost, and the threads take their page faults side by side.
-            let mut prims = map_buffer(boxes, |i, &b| Prim {
-                bounds: b,
-                id: i as u32,
-            })?;
+            let mut prims = map_buffer(boxes, |i, &b| Prim::new(b, i as u32))?;
             let mut scratch = map_buffer(&prims, |_, &p| p)?;
             let mut bins: Vec<u8> = try_buffer(n, |v| v.resize(n, 0))?;
             // A binary tree over n leaves has at most 2n − 1 nodes: no push reallocates.
@@ -69,7 +66,7 @@ impl Bvh {
             };
             copies = binary.build_node(&key, &mut work, summary)?;
             drop(scratch);
-            let ids = map_buffer(&prims, |_, p| p.id)?;
+            let ids = map_buffer(&prims, |_, p| p.id())?;
             drop(prims);
             order = binary.align_leaves(&ids)?;
             // No more wide nodes than binary ones.
@@ -166,7 +163,7 @@ impl BinaryTree {
             self.0[index].bounds = work
                 .items
                 .iter()
-                .fold(Aabb::EMPTY, |b, p| b.union(p.bounds));
+                .fold(Aabb::EMPTY, |b, p| b.union(p.bounds()));
             if kept <= MAX_LEAF {
                 work.leaf();
                 return Ok(copies);
@@ -193,7 +190,7 @@ impl BinaryTree {
                 work.items.sort_unstable_by(|a, b| {
                     a.centroid()[axis]
                         .total_cmp(&b.centroid()[axis])
-                        .then(a.id.cmp(&b.id))
+                        .then(a.id().cmp(&b.id()))
                 });
                 let mid = work.items.len() / 2;
                 let (l, r) = work.items.split_at(mid);
@@ -321,21 +318,21 @@ impl BinaryTree {
 /// order, and returns how many there are: the primitives to keep.
 fn keep_first_copies<K: Ord>(items: &mut [Prim], key: impl Fn(u32) -> K) -> usize {
     // The common case, every item a copy of one, in one pass.
-    let first = items.iter().map(|p| p.id).min().unwrap_or(0);
-    if items.iter().all(|p| key(p.id) == key(first)) {
-        let at = items.iter().position(|p| p.id == first).unwrap_or(0);
+    let first = items.iter().map(|p| p.id()).min().unwrap_or(0);
+    if items.iter().all(|p| key(p.id()) == key(first)) {
+        let at = items.iter().position(|p| p.id() == first).unwrap_or(0);
         items.swap(0, at);
         return 1;
     }
-    items.sort_unstable_by(|a, b| key(a.id).cmp(&key(b.id)).then(a.id.cmp(&b.id)));
+    items.sort_unstable_by(|a, b| key(a.id()).cmp(&key(b.id())).then(a.id().cmp(&b.id())));
     let mut kept = 0;
     for i in 0..items.len() {
-        if kept == 0 || key(items[i].id) != key(items[kept - 1].id) {
+        if kept == 0 || key(items[i].id()) != key(items[kept - 1].id()) {
             items[kept] = items[i];
             kept += 1;
         }
     }
-    items[..kept].sort_unstable_by_key(|p| p.id);
+    items[..kept].sort_unstable_by_key(|p| p.id());
     kept
 }
 
@@ -346,14 +343,9 @@ mod tests {
     #[test]
     fn keep_first_copies_sorts_and_keeps_the_earliest() {
         let prims = |ids: &[u32]| -> Vec<Prim> {
-            ids.iter()
-                .map(|&id| Prim {
-                    bounds: Aabb::EMPTY,
-                    id,
-                })
-                .collect()
+            ids.iter().map(|&id| Prim::new(Aabb::EMPTY, id)).collect()
         };
-        let ids = |p: &[Prim]| p.iter().map(|p| p.id).collect::<Vec<_>>();
+        let ids = |p: &[Prim]| p.iter().map(|p| p.id()).collect::<Vec<_>>();
         let mut items = prims(&[9, 4, 7, 1, 3]);
         // Keys: 9 → 0, 4 → 1, 7 → 1, 1 → 0, 3 → 2.
         let key = |i: u32| [0, 0, 9, 2, 1, 9, 9, 1, 9, 0][i as usize];
@@ -361,6 +353,6 @@ mod tests {
         assert_eq!(ids(&items[..kept]), [1, 3, 4]);
         let mut same = prims(&[5, 2, 8]);
         assert_eq!(keep_first_copies(&mut same, |_| 0), 1);
-        assert_eq!(same[0].id, 2);
+        assert_eq!(same[0].id(), 2);
     }
 }

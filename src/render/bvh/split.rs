@@ -4,23 +4,53 @@
 //! cost a side by the SIMD groups its primitives fill, and both move a node's primitives into
 //! the other buffer of [`Work`], which then holds them.
 
-use glam::{DVec3, Vec3A};
+use glam::{DVec3, Vec3A, Vec4};
 
 use super::{Aabb, BINS, GROUP, MAX_LEAF};
 
 /// A primitive as the builder moves it: its box and its index, together, so that every pass
-/// over a node's primitives reads memory in order rather than gathering by index.
+/// over a node's primitives reads memory in order rather than gathering by index. The corners
+/// are SIMD vectors, 32 bytes in all: each loads in one instruction and the whole moves in
+/// two, where a packed 28-byte box and index take a load per lane. The id's bits ride in the
+/// lower corner's fourth lane, which no box operation reads.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Prim {
-    pub(super) bounds: Aabb,
-    pub(super) id: u32,
+    min: Vec4,
+    max: Vec4,
 }
 
 impl Prim {
+    #[inline]
+    pub(super) fn new(bounds: Aabb, id: u32) -> Prim {
+        Prim {
+            min: bounds.min.extend(f32::from_bits(id)),
+            max: bounds.max.extend(0.0),
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn id(&self) -> u32 {
+        self.min.w.to_bits()
+    }
+
+    #[inline(always)]
+    pub(super) fn bounds(&self) -> Aabb {
+        Aabb {
+            min: self.min.truncate(),
+            max: self.max.truncate(),
+        }
+    }
+
+    /// The corners as SIMD vectors (their fourth lanes are not part of the box).
+    #[inline(always)]
+    fn corners(&self) -> (Vec3A, Vec3A) {
+        (Vec3A::from_vec4(self.min), Vec3A::from_vec4(self.max))
+    }
+
     /// The box's centre in f64 (exact: the sum of two f32 values halved).
     #[inline]
     pub(super) fn centroid(&self) -> DVec3 {
-        (self.bounds.min.as_dvec3() + self.bounds.max.as_dvec3()) * 0.5
+        (self.min.truncate().as_dvec3() + self.max.truncate().as_dvec3()) * 0.5
     }
 
     /// The centroid's coordinate on `axis`, doubled, in f32, as [`Summary`] bounds it: what
@@ -28,7 +58,7 @@ impl Prim {
     #[inline(always)]
     fn doubled_centre(&self, axis: usize) -> f32 {
         // Indexed as arrays: a vector's index is a match on the axis in each call.
-        self.bounds.min.as_ref()[axis] + self.bounds.max.as_ref()[axis]
+        self.min.as_ref()[axis] + self.max.as_ref()[axis]
     }
 }
 
@@ -112,7 +142,7 @@ impl Summary {
 
     #[inline(always)]
     fn add(&mut self, p: &Prim) {
-        let (lo, hi) = (Vec3A::from(p.bounds.min), Vec3A::from(p.bounds.max));
+        let (lo, hi) = p.corners();
         self.lo = self.lo.min(lo);
         self.hi = self.hi.max(hi);
         let c = lo + hi;
@@ -178,14 +208,14 @@ pub(super) fn small_split(work: &mut Work<'_>, axis: usize) -> (usize, Summary, 
     let mut right_area = [0.0; SMALL_SPLIT];
     let mut acc = Aabb::EMPTY;
     for i in (1..n).rev() {
-        acc = acc.union(items[i].bounds);
+        acc = acc.union(items[i].bounds());
         right_area[i] = acc.area();
     }
     // NaN costs never win, and the first position then stands: still a split.
     let mut best = (f64::INFINITY, 1);
     let mut acc = Aabb::EMPTY;
     for i in 1..n {
-        acc = acc.union(items[i - 1].bounds);
+        acc = acc.union(items[i - 1].bounds());
         let cost = acc.area() * groups(i) + right_area[i] * groups(n - i);
         if cost < best.0 {
             best = (cost, i);
@@ -312,13 +342,13 @@ mod tests {
                     // Some centroids repeat along the axis: ties are ordered too.
                     let c = if id % 5 == 4 { c.with_x(0.5) } else { c };
                     let r = Vec3A::new(next(), next(), next()) + 0.01;
-                    Prim {
-                        bounds: Aabb {
+                    Prim::new(
+                        Aabb {
                             min: (c - r).into(),
                             max: (c + r).into(),
                         },
                         id,
-                    }
+                    )
                 })
                 .collect();
             let mut scratch = items.clone();
@@ -334,17 +364,17 @@ mod tests {
             let (mid, left, right) = small_split(&mut work, axis);
             let sorted = work.items.to_vec();
             // The doubled centroid in f32, as the builder takes it (`Summary`).
-            let centre = |p: &Prim| p.bounds.min[axis] + p.bounds.max[axis];
+            let centre = |p: &Prim| p.bounds().min[axis] + p.bounds().max[axis];
             assert!(sorted.windows(2).all(|w| centre(&w[0]) <= centre(&w[1])));
-            let mut ids: Vec<u32> = sorted.iter().map(|p| p.id).collect();
+            let mut ids: Vec<u32> = sorted.iter().map(|p| p.id()).collect();
             ids.sort_unstable();
             assert_eq!(ids, (0..n as u32).collect::<Vec<_>>());
             let side = |ps: &[Prim]| {
                 let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
                 for p in ps {
                     for a in 0..3 {
-                        lo[a] = lo[a].min(f64::from(p.bounds.min[a]));
-                        hi[a] = hi[a].max(f64::from(p.bounds.max[a]));
+                        lo[a] = lo[a].min(f64::from(p.bounds().min[a]));
+                        hi[a] = hi[a].max(f64::from(p.bounds().max[a]));
                     }
                 }
                 let e = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
