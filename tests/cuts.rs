@@ -4,7 +4,8 @@
 
 use glam::{DVec3, Vec3};
 use rayq::render::bvh::{Aabb, Cut, Frustum, Shaft, TraversalStack};
-use rayq::render::prepared::{NO_OBJECT, PreparedScene, Shadow, Walk};
+use rayq::render::prepared::PreparedScene;
+use rayq::render::queries::{NO_OBJECT, Shadow, Walk};
 use rayq::scene::{Material, Plane, Sphere};
 
 use crate::scenes::{add_material, empty};

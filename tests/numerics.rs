@@ -3,7 +3,8 @@
 
 use glam::{DVec3, Vec3};
 use rayq::render::optics::refract;
-use rayq::render::prepared::{PreparedScene, Shadow};
+use rayq::render::prepared::PreparedScene;
+use rayq::render::queries::Shadow;
 use rayq::render::spawn::offset_ray_origin;
 use rayq::render::sphere;
 use rayq::render::{RenderOptions, render_image};

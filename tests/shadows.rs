@@ -3,7 +3,8 @@
 
 use glam::{DVec3, Vec3};
 use rayq::render::bvh::TraversalStack;
-use rayq::render::prepared::{NO_OBJECT, PreparedScene, Shadow};
+use rayq::render::prepared::PreparedScene;
+use rayq::render::queries::{NO_OBJECT, Shadow};
 use rayq::scene::{Material, Sphere};
 
 use crate::scenes::{add_material, empty};

@@ -26,6 +26,7 @@ pub mod optics;
 pub mod output;
 pub mod plane;
 pub mod prepared;
+pub mod queries;
 pub mod queue;
 pub mod reference;
 pub mod region;
