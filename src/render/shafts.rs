@@ -34,8 +34,9 @@ pub struct ShadowRay {
 pub struct Shafts {
     cuts: Vec<Cut>,
     has_cut: Vec<bool>,
-    from: Vec<Aabb>,
-    to: Vec<Aabb>,
+    /// Per light, the bounds of the batch's ray origins and of their far ends.
+    from: Vec<Bounds>,
+    to: Vec<Bounds>,
     /// Whether every ray of the light in the batch is one its shaft describes: along the
     /// light's direction, if it is directional.
     usable: Vec<bool>,
@@ -89,21 +90,22 @@ impl Shafts {
         // infinite, and an infinite shaft culls nothing.
         for ray in rays {
             let l = ray.light as usize;
-            self.from[l] = grow(self.from[l], ray.o);
-            self.to[l] = grow(self.to[l], ray.o + ray.t_max * ray.d);
+            let (o, d) = (Vec3A::from(ray.o), Vec3A::from(ray.d));
+            self.from[l].grow(o);
+            self.to[l].grow(o + ray.t_max * d);
             let (directional, d) = self.along[l];
             self.usable[l] &= !directional | Vec3A::from(ray.d).cmpeq(d).all();
         }
         for l in 0..self.cuts.len() {
             self.has_cut[l] = false;
-            let from = self.from[l];
+            let from = self.from[l].aabb();
             // No rays toward it in this batch, or one the shaft would not hold.
             if from.min.x > from.max.x || !self.usable[l] {
                 continue;
             }
             let shaft = match self.along[l] {
                 (true, d) => Shaft::along(from, d.into()),
-                (false, _) => Shaft::between(from, self.to[l]),
+                (false, _) => Shaft::between(from, self.to[l].aabb()),
             };
             self.has_cut[l] = scene.bvh.gather(&shaft, &mut self.cuts[l]);
         }
@@ -120,14 +122,30 @@ impl Shafts {
     }
 }
 
-const EMPTY: Aabb = Aabb {
-    min: Vec3::splat(f32::INFINITY),
-    max: Vec3::splat(f32::NEG_INFINITY),
+/// Bounds of points, grown in SIMD registers: a lane-wise minimum and maximum each, where
+/// [`Aabb`]'s three-component corners take a scalar operation per component.
+#[derive(Clone, Copy, Debug)]
+struct Bounds {
+    lo: Vec3A,
+    hi: Vec3A,
+}
+
+const EMPTY: Bounds = Bounds {
+    lo: Vec3A::splat(f32::INFINITY),
+    hi: Vec3A::splat(f32::NEG_INFINITY),
 };
 
-fn grow(b: Aabb, p: Vec3) -> Aabb {
-    Aabb {
-        min: b.min.min(p),
-        max: b.max.max(p),
+impl Bounds {
+    #[inline(always)]
+    fn grow(&mut self, p: Vec3A) {
+        self.lo = self.lo.min(p);
+        self.hi = self.hi.max(p);
+    }
+
+    fn aabb(&self) -> Aabb {
+        Aabb {
+            min: self.lo.into(),
+            max: self.hi.into(),
+        }
     }
 }
