@@ -68,10 +68,10 @@ impl Bvh {
             drop(scratch);
             let ids = map_buffer(&prims, |_, p| p.id())?;
             drop(prims);
-            order = binary.align_leaves(&ids)?;
             // No more wide nodes than binary ones.
             nodes = try_buffer(binary.0.len(), |_| {})?;
-            binary.collapse(0, &mut nodes);
+            order = try_buffer(n + n / 2 + GROUP, |_| {})?;
+            binary.collapse(0, &ids, &mut nodes, &mut order)?;
         }
         let single_leaf = if boxes.len() <= MAX_LEAF {
             boxes.len() as u32
@@ -236,27 +236,6 @@ impl BinaryTree {
         Ok(copies)
     }
 
-    /// Moves every leaf to start at a multiple of [`GROUP`], so that its primitives are one
-    /// SIMD group; returns the new order, with [`HOLE`] in the padding. Leaves come in
-    /// increasing `first` order in the depth-first array, so the order of primitives is kept.
-    fn align_leaves(&mut self, order: &[u32]) -> Result<Vec<u32>, OutOfMemory> {
-        let mut aligned = try_buffer(order.len() + order.len() / 2 + GROUP, |_| {})?;
-        for node in &mut self.0 {
-            if node.count > 0 {
-                let first = node.first as usize;
-                node.first = aligned.len() as u32;
-                aligned
-                    .try_reserve(node.count as usize + GROUP)
-                    .map_err(|_| OutOfMemory {
-                        bytes: 4 * (aligned.len() as u64 + GROUP as u64),
-                    })?;
-                aligned.extend_from_slice(&order[first..first + node.count as usize]);
-                aligned.resize(aligned.len().next_multiple_of(GROUP), HOLE);
-            }
-        }
-        Ok(aligned)
-    }
-
     /// The children of binary node `b`, as an interior node's two children.
     fn children(&self, b: usize) -> [usize; 2] {
         [b + 1, self.0[b].first as usize]
@@ -265,7 +244,18 @@ impl BinaryTree {
     /// Appends the wide node for the binary subtree at `b` (and its descendants) to `wide`,
     /// returning its index. Its children are found by opening the interior node with the
     /// largest box among the current ones until there are four (Dammertz et al. 2008, §3).
-    fn collapse(&self, b: usize, wide: &mut Vec<WideNode>) -> u32 {
+    ///
+    /// Each leaf's primitives (`ids` from its `first`) are appended to `order` as it is met,
+    /// starting at a multiple of [`GROUP`] so that they are one SIMD group, with [`HOLE`] in
+    /// the padding. Leaves are met in the binary tree's depth-first order, so the order of
+    /// primitives is kept.
+    fn collapse(
+        &self,
+        b: usize,
+        ids: &[u32],
+        wide: &mut Vec<WideNode>,
+        order: &mut Vec<u32>,
+    ) -> Result<u32, OutOfMemory> {
         let index = wide.len();
         wide.push(WideNode::EMPTY);
         // At most four children, in order: an array, not a vector allocated per node.
@@ -302,15 +292,21 @@ impl BinaryTree {
             }
             node.valid |= 1 << lane;
             if child.count > 0 {
-                node.first[lane] = child.first;
+                let (first, count) = (child.first as usize, child.count as usize);
+                node.first[lane] = order.len() as u32;
                 // Leaves hold at most MAX_LEAF primitives (checked beside `WideNode`).
-                node.count[lane] = child.count as u8;
+                node.count[lane] = count as u8;
+                order.try_reserve(count + GROUP).map_err(|_| OutOfMemory {
+                    bytes: 4 * (order.len() as u64 + GROUP as u64),
+                })?;
+                order.extend_from_slice(&ids[first..first + count]);
+                order.resize(order.len().next_multiple_of(GROUP), HOLE);
             } else {
-                node.first[lane] = self.collapse(k, wide);
+                node.first[lane] = self.collapse(k, ids, wide, order)?;
             }
         }
         wide[index] = node;
-        index as u32
+        Ok(index as u32)
     }
 }
 
