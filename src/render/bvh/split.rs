@@ -327,6 +327,37 @@ pub(super) fn sah_split(
 mod tests {
     use super::*;
 
+    /// The id rides in a float lane: every bit pattern comes back, those of NaNs (quiet,
+    /// signalling, negative) and infinities included, through copies and a summary's lane-wise
+    /// minimum and maximum, which must not touch the box either.
+    #[test]
+    fn a_primitive_keeps_its_id_bits_and_its_box() {
+        let bounds = Aabb {
+            min: glam::Vec3::new(-1.0, 2.0, -3.5),
+            max: glam::Vec3::new(4.0, 2.5, 0.0),
+        };
+        let ids = [
+            0,
+            1,
+            0x7f80_0000,
+            0x7f80_0001,
+            0x7fc0_0000,
+            0xff80_0001,
+            0xffc0_1234,
+            0x8000_0000,
+            u32::MAX - 1,
+            u32::MAX,
+        ];
+        let prims: Vec<Prim> = ids.iter().map(|&id| Prim::new(bounds, id)).collect();
+        let copied = prims.clone();
+        assert_eq!(copied.iter().map(Prim::id).collect::<Vec<_>>(), ids);
+        for p in &copied {
+            assert_eq!(p.bounds(), bounds);
+            assert_eq!(p.centroid(), glam::DVec3::new(1.5, 2.25, -1.75));
+        }
+        assert_eq!(Summary::of(&copied).bounds(), bounds);
+    }
+
     /// Against every split position of the sorted order, costed here from the boxes' own
     /// extents: the one taken is the cheapest, and the sides' summaries are their boxes.
     #[test]
