@@ -1,27 +1,26 @@
-//! The queue renderer: closed-form pixels, agreement with the f64 reference, invariants, output.
+//! The queue renderer: closed-form pixels, agreement with the f64 reference, and invariants.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use glam::DVec3;
-use rayq::render::output::{OutputError, write_image};
 use rayq::render::{self, Film, Image, RenderError, RenderOptions, reference};
 use rayq::scene::{Camera, Light, LightKind, Material, Plane, Scene, Sphere};
 
 use crate::scenes::{add_material, empty, model1, model2, point_light, psnr};
 
-fn render_with(scene: &Scene, options: &RenderOptions) -> Image {
+pub(crate) fn render_with(scene: &Scene, options: &RenderOptions) -> Image {
     render::render_image(scene, options).expect("render")
 }
 
-fn quick(scene: &Scene) -> Image {
+pub(crate) fn quick(scene: &Scene) -> Image {
     render_with(scene, &RenderOptions::default())
 }
 
-fn as_f64(image: &Image) -> Vec<f64> {
+pub(crate) fn as_f64(image: &Image) -> Vec<f64> {
     image.rgb.iter().map(|&v| f64::from(v)).collect()
 }
 
-fn reference_f64(scene: &Scene) -> Vec<f64> {
+pub(crate) fn reference_f64(scene: &Scene) -> Vec<f64> {
     reference::render(scene)
         .rgb
         .iter()
@@ -29,7 +28,7 @@ fn reference_f64(scene: &Scene) -> Vec<f64> {
         .collect()
 }
 
-fn assert_close(got: [f32; 3], want: [f64; 3], tol: f64, what: &str) {
+pub(crate) fn assert_close(got: [f32; 3], want: [f64; 3], tol: f64, what: &str) {
     for c in 0..3 {
         assert!(
             (f64::from(got[c]) - want[c]).abs() <= tol,
@@ -489,198 +488,6 @@ fn out_of_range_material_uses_the_default() {
     assert!(p > 60.0);
 }
 
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("rayq-test-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-#[test]
-fn writes_every_format_and_reads_it_back() {
-    let scene = model2(32, 24);
-    let img = quick(&scene);
-    let dir = temp_dir("formats");
-    for ext in ["png", "ppm", "exr", "hdr"] {
-        let path = dir.join(format!("out.{ext}"));
-        write_image(&img, &path).unwrap();
-        let back = image::open(&path).unwrap();
-        assert_eq!((back.width(), back.height()), (32, 24), "{ext}");
-        match ext {
-            "png" | "ppm" => assert_eq!(back.to_rgb8().into_raw(), img.to_rgb8(), "{ext}"),
-            "exr" => assert_eq!(back.to_rgb32f().into_raw(), img.rgb),
-            _ => {
-                // RGBE: 8-bit mantissas under an exponent shared by the pixel's channels.
-                let back = back.to_rgb32f().into_raw();
-                for (a, b) in back.chunks(3).zip(img.rgb.chunks(3)) {
-                    let max = b.iter().fold(0.0f32, |m, &v| m.max(v));
-                    for c in 0..3 {
-                        assert!((a[c] - b[c]).abs() <= max / 128.0 + 1e-7, "{a:?} vs {b:?}");
-                    }
-                }
-            }
-        }
-    }
-    let leftovers: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .filter(|n| n.starts_with('.'))
-        .collect();
-    assert!(leftovers.is_empty(), "{leftovers:?}");
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn output_errors_leave_existing_files_alone() {
-    let img = quick(&model2(8, 6));
-    let dir = temp_dir("errors");
-    assert!(matches!(
-        write_image(&img, &dir.join("out.jpg")),
-        Err(OutputError::UnknownExtension(_))
-    ));
-    // The target is a directory: the rename fails, the directory survives, no temp file is left.
-    let target = dir.join("taken.png");
-    std::fs::create_dir(&target).unwrap();
-    std::fs::write(target.join("keep"), b"x").unwrap();
-    assert!(matches!(
-        write_image(&img, &target),
-        Err(OutputError::Io(_))
-    ));
-    assert_eq!(std::fs::read(target.join("keep")).unwrap(), b"x");
-    // A mis-sized image is refused before anything is written.
-    let existing = dir.join("existing.png");
-    std::fs::write(&existing, b"old").unwrap();
-    let bad = Image {
-        width: 9,
-        height: 9,
-        rgb: vec![0.0; 3],
-    };
-    assert!(write_image(&bad, &existing).is_err());
-    assert_eq!(std::fs::read(&existing).unwrap(), b"old");
-    let names: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
-    assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// A floor seen from above at the point `target`, lit by `light` only; diffuse 0.5, no ambient.
-fn floor_point(target: DVec3, light: Light) -> Scene {
-    let mut scene = empty(1, 1);
-    let m = add_material(
-        &mut scene,
-        Material {
-            ambient: DVec3::ZERO,
-            diffuse: DVec3::splat(0.5),
-            ..Material::default()
-        },
-    );
-    scene.planes.push(Plane {
-        normal: DVec3::Y,
-        offset: 0.0,
-        material: m,
-    });
-    scene.camera = Camera {
-        eye: DVec3::new(0.0, 5.0, -1.0),
-        look_at: target,
-        up: DVec3::Y,
-        fov: 5.0,
-    };
-    scene.lights.push(light);
-    scene
-}
-
-/// Spot at (0, 4, 0) pointing down, cutoff 30°, exponent 2. At (2, 0, 0): the direction to the
-/// point is (2, −4, 0)/√20, cos a = 4/√20 (26.6°, inside), spot = cos² a = 0.8, N·L = 4/√20,
-/// value = 0.8 · 0.894427191 · 0.5 = 0.357770876. At (3, 0, 0) the angle is 36.9°: dark.
-#[test]
-fn spot_light_cone_by_hand() {
-    let spot = |target| {
-        floor_point(
-            target,
-            Light {
-                kind: LightKind::Spot {
-                    position: DVec3::new(0.0, 4.0, 0.0),
-                    direction: -DVec3::Y,
-                    cutoff: 30.0,
-                    exponent: 2.0,
-                    attenuation: DVec3::new(1.0, 0.0, 0.0),
-                },
-                ambient: DVec3::ZERO,
-                diffuse: DVec3::ONE,
-                specular: DVec3::ZERO,
-            },
-        )
-    };
-    let inside = spot(DVec3::new(2.0, 0.0, 0.0));
-    assert_close(
-        quick(&inside).pixel(0, 0),
-        [0.357_770_876; 3],
-        1e-6,
-        "inside",
-    );
-    assert!((reference::render(&inside).pixel(0, 0).x - 0.357_770_876).abs() < 1e-9);
-    let outside = spot(DVec3::new(3.0, 0.0, 0.0));
-    assert_eq!(quick(&outside).pixel(0, 0), [0.0; 3]);
-    assert_eq!(reference::render(&outside).pixel(0, 0), DVec3::ZERO);
-}
-
-/// A directional light travelling along (−1, −1, 0)/√2: N·L = 1/√2 everywhere on the floor, no
-/// attenuation: 0.5/√2 = 0.353553391; an opaque sphere in its path shadows the point fully.
-#[test]
-fn directional_light_by_hand() {
-    let light = Light {
-        kind: LightKind::Directional {
-            direction: DVec3::new(-1.0, -1.0, 0.0).normalize(),
-        },
-        ambient: DVec3::ZERO,
-        diffuse: DVec3::ONE,
-        specular: DVec3::ZERO,
-    };
-    let mut scene = floor_point(DVec3::new(0.5, 0.0, 0.5), light);
-    assert_close(quick(&scene).pixel(0, 0), [0.353_553_391; 3], 1e-6, "lit");
-    let m = add_material(&mut scene, Material::default());
-    scene.spheres.push(Sphere {
-        center: DVec3::new(50.5, 50.0, 0.5),
-        radius: 1.0,
-        material: m,
-    });
-    assert_eq!(quick(&scene).pixel(0, 0), [0.0; 3]);
-    assert_eq!(reference::render(&scene).pixel(0, 0), DVec3::ZERO);
-}
-
-/// Every light kind, specular highlights and attenuation together, against the reference.
-#[test]
-fn all_light_kinds_match_the_reference() {
-    let mut scene = model2(160, 120);
-    scene.lights = vec![
-        Light {
-            kind: LightKind::Spot {
-                position: DVec3::new(2.0, 6.0, -3.0),
-                direction: DVec3::new(-0.3, -1.0, 0.5).normalize(),
-                cutoff: 35.0,
-                exponent: 8.0,
-                attenuation: DVec3::new(0.5, 0.05, 0.01),
-            },
-            ambient: DVec3::splat(0.05),
-            diffuse: DVec3::new(0.9, 0.8, 0.6),
-            specular: DVec3::ONE,
-        },
-        Light {
-            kind: LightKind::Directional {
-                direction: DVec3::new(0.4, -1.0, 0.3).normalize(),
-            },
-            ambient: DVec3::ZERO,
-            diffuse: DVec3::splat(0.3),
-            specular: DVec3::splat(0.3),
-        },
-        point_light(DVec3::new(-6.0, 4.0, -4.0), DVec3::new(0.2, 0.3, 0.5)),
-    ];
-    let p = psnr(&as_f64(&quick(&scene)), &reference_f64(&scene));
-    assert!(p >= 50.0, "PSNR {p} dB");
-}
-
 /// Nested media against the reference: the eye inside a big glass sphere, looking at water
 /// holding glass holding an air bubble, over a transparent (water) floor half-space.
 #[test]
@@ -845,93 +652,6 @@ fn every_sample_stays_within_its_ray_budget() {
     }
     // And the reference spends the same budget the same way.
     assert_matches_reference(&scene);
-}
-
-/// Float outputs carry radiance from 1e-9 to 1e9 within 1e-4 relative at any sample count, and
-/// stay bit-identical for any thread count and queue capacity. With no light, every sample of
-/// a pixel sees either the background or the sphere's emission, so the corner pixel is the
-/// background and the centre pixel the emission exactly (a closed form).
-#[test]
-fn float_outputs_carry_1e_9_to_1e9() {
-    let dir = tempfile::tempdir().unwrap();
-    for value in [1e-9, 3.7e-6, 0.5, 1e3, 1e9] {
-        for samples in [1, 64, 4096] {
-            let mut scene = empty(6, 4);
-            scene.settings.samples = samples;
-            scene.settings.background = DVec3::new(value, 0.5 * value, 2.0 * value);
-            let glow = add_material(
-                &mut scene,
-                Material {
-                    ambient: DVec3::ZERO,
-                    diffuse: DVec3::ZERO,
-                    emission: DVec3::new(3.0 * value, value, 0.25 * value),
-                    ..Material::default()
-                },
-            );
-            scene.spheres.push(Sphere {
-                center: DVec3::ZERO,
-                radius: 1.0,
-                material: glow,
-            });
-            scene.camera.eye = DVec3::new(0.0, 0.0, -3.0);
-            scene.camera.look_at = DVec3::ZERO;
-            let image = quick(&scene);
-            let what = format!("{value:e} at {samples} samples");
-            let relative = |got: f32, want: f64| (f64::from(got) - want).abs() / want;
-            let corner = image.pixel(0, 0);
-            let centre = image.pixel(3, 2);
-            for (got, want) in corner.iter().zip([1.0, 0.5, 2.0]) {
-                assert!(
-                    relative(*got, want * value) <= 1e-4,
-                    "{what}: corner {corner:?}"
-                );
-            }
-            for (got, want) in centre.iter().zip([3.0, 1.0, 0.25]) {
-                assert!(
-                    relative(*got, want * value) <= 1e-4,
-                    "{what}: centre {centre:?}"
-                );
-            }
-            let threaded = render_with(
-                &scene,
-                &RenderOptions {
-                    threads: Some(3),
-                    queue_capacity: 7,
-                    ..RenderOptions::default()
-                },
-            );
-            let same = |a: &Image, b: &Image| {
-                a.rgb
-                    .iter()
-                    .zip(&b.rgb)
-                    .all(|(x, y)| x.to_bits() == y.to_bits())
-            };
-            assert!(same(&image, &threaded), "{what}: threads");
-            if samples == 64 {
-                // EXR keeps the floats; HDR keeps the range at the precision of RGBE's 8-bit
-                // significand, which a pixel's three channels share: within 1/64 of the
-                // largest (the image crate's encoder truncates, up to 1/128, and its decoder
-                // adds half a step).
-                let exr = dir.path().join("range.exr");
-                let hdr = dir.path().join("range.hdr");
-                write_image(&image, &exr).unwrap();
-                write_image(&image, &hdr).unwrap();
-                let back = image::open(&exr).unwrap().to_rgb32f().into_raw();
-                assert!(
-                    back.iter().zip(&image.rgb).all(|(a, b)| a == b),
-                    "{what}: EXR"
-                );
-                let back = image::open(&hdr).unwrap().to_rgb32f().into_raw();
-                for (a, b) in back.chunks(3).zip(image.rgb.chunks(3)) {
-                    let largest = b.iter().fold(0f32, |m, &v| m.max(v));
-                    for (x, y) in a.iter().zip(b) {
-                        let error = (x - y).abs() / largest;
-                        assert!(error <= 1.0 / 64.0, "{what}: HDR {a:?} for {b:?}");
-                    }
-                }
-            }
-        }
-    }
 }
 
 /// Copies of a sphere written apart from each other (so the checker's run of copies does not
