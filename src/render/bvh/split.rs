@@ -12,7 +12,8 @@ use super::{Aabb, BINS, GROUP, MAX_LEAF};
 /// over a node's primitives reads memory in order rather than gathering by index. The corners
 /// are SIMD vectors, 32 bytes in all: each loads in one instruction and the whole moves in
 /// two, where a packed 28-byte box and index take a load per lane. The id's bits ride in the
-/// lower corner's fourth lane, which no box operation reads.
+/// lower corner's fourth lane: box operations work on it too (a lane-wise minimum), but no
+/// result of theirs is taken from it.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Prim {
     min: Vec4,
