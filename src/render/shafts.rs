@@ -6,7 +6,7 @@
 
 use glam::{Vec3, Vec3A};
 
-use super::bvh::{Aabb, Cut, Shaft};
+use super::bvh::{Cut, Shaft, SimdBounds};
 use super::prepared::PreparedScene;
 
 /// Lights up to which batches are given shafts: each costs a pass over the batch's rays and a
@@ -35,8 +35,8 @@ pub struct Shafts {
     cuts: Vec<Cut>,
     has_cut: Vec<bool>,
     /// Per light, the bounds of the batch's ray origins and of their far ends.
-    from: Vec<Bounds>,
-    to: Vec<Bounds>,
+    from: Vec<SimdBounds>,
+    to: Vec<SimdBounds>,
     /// Whether every ray of the light in the batch is one its shaft describes: along the
     /// light's direction, if it is directional.
     usable: Vec<bool>,
@@ -55,8 +55,8 @@ impl Shafts {
         Shafts {
             cuts: vec![Cut::default(); n],
             has_cut: vec![false; n],
-            from: vec![EMPTY; n],
-            to: vec![EMPTY; n],
+            from: vec![SimdBounds::EMPTY; n],
+            to: vec![SimdBounds::EMPTY; n],
             usable: vec![true; n],
             along: scene
                 .lights
@@ -80,8 +80,8 @@ impl Shafts {
         if self.cuts.is_empty() {
             return;
         }
-        self.from.fill(EMPTY);
-        self.to.fill(EMPTY);
+        self.from.fill(SimdBounds::EMPTY);
+        self.to.fill(SimdBounds::EMPTY);
         self.usable.fill(true);
         // Both boxes and the direction's test for every ray, whichever kind its light is, with
         // no branch on it: consecutive rays go to different lights, in no pattern a predictor
@@ -91,10 +91,11 @@ impl Shafts {
         for ray in rays {
             let l = ray.light as usize;
             let (o, d) = (Vec3A::from(ray.o), Vec3A::from(ray.d));
-            self.from[l].grow(o);
-            self.to[l].grow(o + ray.t_max * d);
-            let (directional, d) = self.along[l];
-            self.usable[l] &= !directional | Vec3A::from(ray.d).cmpeq(d).all();
+            let end = o + ray.t_max * d;
+            self.from[l].grow(o, o);
+            self.to[l].grow(end, end);
+            let (directional, along) = self.along[l];
+            self.usable[l] &= !directional | d.cmpeq(along).all();
         }
         for l in 0..self.cuts.len() {
             self.has_cut[l] = false;
@@ -119,33 +120,5 @@ impl Shafts {
             .get(l)
             .is_some_and(|&b| b)
             .then(|| &self.cuts[l])
-    }
-}
-
-/// Bounds of points, grown in SIMD registers: a lane-wise minimum and maximum each, where
-/// [`Aabb`]'s three-component corners take a scalar operation per component.
-#[derive(Clone, Copy, Debug)]
-struct Bounds {
-    lo: Vec3A,
-    hi: Vec3A,
-}
-
-const EMPTY: Bounds = Bounds {
-    lo: Vec3A::splat(f32::INFINITY),
-    hi: Vec3A::splat(f32::NEG_INFINITY),
-};
-
-impl Bounds {
-    #[inline(always)]
-    fn grow(&mut self, p: Vec3A) {
-        self.lo = self.lo.min(p);
-        self.hi = self.hi.max(p);
-    }
-
-    fn aabb(&self) -> Aabb {
-        Aabb {
-            min: self.lo.into(),
-            max: self.hi.into(),
-        }
     }
 }

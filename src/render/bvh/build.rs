@@ -133,7 +133,7 @@ impl BinaryTree {
         work: &mut Work<'_>,
         summary: Summary,
     ) -> Result<u64, OutOfMemory> {
-        let (bounds, cmin, cmax) = (summary.bounds(), summary.cmin, summary.cmax);
+        let (bounds, cmin, cmax) = (summary.bounds(), summary.centres.lo, summary.centres.hi);
         let index = self.0.len();
         self.0.push(BinaryNode {
             bounds,

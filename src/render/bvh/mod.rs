@@ -84,6 +84,44 @@ impl Aabb {
     }
 }
 
+/// A box grown in SIMD registers: each point or box it takes in is a lane-wise minimum and
+/// maximum, where [`Aabb`]'s three-component corners take a scalar operation per component.
+/// The fourth lanes are not part of the box.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SimdBounds {
+    pub(crate) lo: Vec3A,
+    pub(crate) hi: Vec3A,
+}
+
+impl SimdBounds {
+    pub(crate) const EMPTY: SimdBounds = SimdBounds {
+        lo: Vec3A::splat(f32::INFINITY),
+        hi: Vec3A::splat(f32::NEG_INFINITY),
+    };
+
+    /// Takes in the box from `lo` to `hi` (a point where they are equal).
+    #[inline(always)]
+    pub(crate) fn grow(&mut self, lo: Vec3A, hi: Vec3A) {
+        self.lo = self.lo.min(lo);
+        self.hi = self.hi.max(hi);
+    }
+
+    #[inline(always)]
+    pub(crate) fn union(self, o: SimdBounds) -> SimdBounds {
+        SimdBounds {
+            lo: self.lo.min(o.lo),
+            hi: self.hi.max(o.hi),
+        }
+    }
+
+    pub(crate) fn aabb(&self) -> Aabb {
+        Aabb {
+            min: self.lo.into(),
+            max: self.hi.into(),
+        }
+    }
+}
+
 /// `f` moved one step toward +∞ (`up`) or −∞ where `when`, else `f`, without a branch: one
 /// step is one unit of the bits, away from zero on the side of the step and toward it on the
 /// other. Where a nearest f32 is stepped back toward `x`, it is never the zero of the wrong

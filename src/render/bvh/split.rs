@@ -6,7 +6,7 @@
 
 use glam::{DVec3, Vec3A, Vec4};
 
-use super::{Aabb, BINS, GROUP, MAX_LEAF};
+use super::{Aabb, BINS, GROUP, MAX_LEAF, SimdBounds};
 
 /// A primitive as the builder moves it: its box and its index, together, so that every pass
 /// over a node's primitives reads memory in order rather than gathering by index. The corners
@@ -121,50 +121,39 @@ impl Work<'_> {
     }
 }
 
-/// A node's box and its centroids' bounds, each a pair of SIMD vectors, so that adding a
+/// A node's box and its centroids' bounds, each grown in SIMD registers, so that adding a
 /// primitive is four vector operations. Centroids are kept doubled, as `min + max` of the box
 /// in f32: binning needs only their order and spread, and every summary computes them the
 /// same way.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Summary {
-    lo: Vec3A,
-    hi: Vec3A,
-    pub(super) cmin: Vec3A,
-    pub(super) cmax: Vec3A,
+    boxes: SimdBounds,
+    pub(super) centres: SimdBounds,
 }
 
 impl Summary {
     pub(super) const EMPTY: Summary = Summary {
-        lo: Vec3A::splat(f32::INFINITY),
-        hi: Vec3A::splat(f32::NEG_INFINITY),
-        cmin: Vec3A::splat(f32::INFINITY),
-        cmax: Vec3A::splat(f32::NEG_INFINITY),
+        boxes: SimdBounds::EMPTY,
+        centres: SimdBounds::EMPTY,
     };
 
     #[inline(always)]
     fn add(&mut self, p: &Prim) {
         let (lo, hi) = p.corners();
-        self.lo = self.lo.min(lo);
-        self.hi = self.hi.max(hi);
+        self.boxes.grow(lo, hi);
         let c = lo + hi;
-        self.cmin = self.cmin.min(c);
-        self.cmax = self.cmax.max(c);
+        self.centres.grow(c, c);
     }
 
     pub(super) fn union(self, o: Summary) -> Summary {
         Summary {
-            lo: self.lo.min(o.lo),
-            hi: self.hi.max(o.hi),
-            cmin: self.cmin.min(o.cmin),
-            cmax: self.cmax.max(o.cmax),
+            boxes: self.boxes.union(o.boxes),
+            centres: self.centres.union(o.centres),
         }
     }
 
     pub(super) fn bounds(&self) -> Aabb {
-        Aabb {
-            min: self.lo.into(),
-            max: self.hi.into(),
-        }
+        self.boxes.aabb()
     }
 
     pub(super) fn of(items: &[Prim]) -> Summary {
