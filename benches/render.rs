@@ -3,13 +3,14 @@
 //!
 //! `cargo bench --features bench --bench render` prints Mrays/s from one timed render per scene,
 //! then lets criterion measure the render phase (scene preparation included, PNG writing
-//! excluded). All cores; `RAYON_NUM_THREADS` does not apply (the renderer makes its own pool).
+//! excluded), with the best instructions the processor has and with baseline x86-64 ones (the
+//! tracer's two copies, `render/isa.rs`). All cores; `RAYON_NUM_THREADS` does not apply (the renderer makes its own pool).
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use rayq::render::{Film, RenderOptions, render};
+use rayq::render::{Film, Isa, RenderOptions, render};
 use rayq::scene::Scene;
 
 /// The bundled scene file `name`, compiled.
@@ -54,6 +55,15 @@ fn bench(c: &mut Criterion) {
         );
         group.bench_function(name, |b| {
             b.iter(|| render(black_box(&scene), &options, &film, &cancel, &|_| {}).unwrap())
+        });
+        // The baseline copy of the tracer's loop, for the AVX2 copy's gain (`render/isa.rs`):
+        // the same image, in baseline x86-64 instructions.
+        let baseline = RenderOptions {
+            isa: Isa::Baseline,
+            ..RenderOptions::default()
+        };
+        group.bench_function(format!("{name} baseline"), |b| {
+            b.iter(|| render(black_box(&scene), &baseline, &film, &cancel, &|_| {}).unwrap())
         });
     }
     group.finish();

@@ -276,6 +276,39 @@ fn render_flags_override_the_scene() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `--isa baseline` writes the default's image byte for byte, and `--stats` names what ran.
+#[test]
+fn the_instruction_set_flag_changes_only_what_stats_names() {
+    let dir = temp_dir("isa");
+    let (best, baseline) = (dir.join("best.png"), dir.join("baseline.png"));
+    let run = |out: &std::path::Path, extra: &[&str]| {
+        let out = out.display().to_string();
+        let mut args = vec!["render", "-", "-o", &out, "--stats"];
+        args.extend_from_slice(extra);
+        let (status, _, err) = rayq(&args, SMALL);
+        assert_eq!(status, 0, "{err}");
+        err
+    };
+    let err = run(&best, &[]);
+    let avx2 = rayq::render::Isa::Best.uses_avx2();
+    assert_eq!(err.contains("instructions: AVX2"), avx2, "{err}");
+    let err = run(&baseline, &["--isa", "baseline"]);
+    assert!(
+        err.contains("instructions: baseline x86-64 (SSE2)"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(&best).unwrap(),
+        std::fs::read(&baseline).unwrap()
+    );
+    let out = dir.join("x.png").display().to_string();
+    assert_eq!(
+        rayq(&["render", "-", "-o", &out, "--isa", "avx512"], SMALL).0,
+        2
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn a_broken_scene_exits_1_and_leaves_the_output_alone() {
     let dir = temp_dir("broken");

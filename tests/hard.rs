@@ -14,7 +14,7 @@
 
 use std::path::{Path, PathBuf};
 
-use rayq::render::{Image, RenderOptions, reference, render_image};
+use rayq::render::{Image, Isa, RenderOptions, reference, render_image};
 use rayq::scene::Scene;
 
 use crate::scenes::psnr;
@@ -138,6 +138,36 @@ fn every_scene_file_is_finite_and_matches_the_reference() {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Every bundled scene, shrunk as above and also with four adaptive samples: the tracer's AVX2
+/// copy gives the baseline copy's image bit for bit (`render/isa.rs`). On a processor without
+/// AVX2 both are the baseline, and this holds trivially.
+#[test]
+fn every_scene_file_is_the_same_with_either_instruction_set() {
+    let with = |scene: &Scene, isa| {
+        render_image(
+            scene,
+            &RenderOptions {
+                isa,
+                ..RenderOptions::default()
+            },
+        )
+        .expect("render")
+    };
+    for path in &scene_files() {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let mut scene = compile(&name, &std::fs::read_to_string(path).unwrap());
+        shrink(&mut scene, 96, 64);
+        let mut adaptive = scene.clone();
+        adaptive.settings.samples = 4;
+        adaptive.settings.adaptive = 0.05;
+        for (what, scene) in [("one sample", &scene), ("adaptive", &adaptive)] {
+            let (best, baseline) = (with(scene, Isa::Best), with(scene, Isa::Baseline));
+            let differ = pixels_not_identical(&best, &baseline);
+            assert_eq!(differ, 0, "{name}, {what}: {differ} pixels differ");
+        }
+    }
 }
 
 /// model1.scene and model2.scene (not the Rust-built models of tests/render.rs) at 160×120:

@@ -3,7 +3,7 @@
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use glam::DVec3;
-use rayq::render::{self, Film, Image, RenderError, RenderOptions, reference};
+use rayq::render::{self, Film, Image, Isa, RenderError, RenderOptions, reference};
 use rayq::scene::{Camera, Light, LightKind, Material, Plane, Scene, Sphere};
 
 use crate::scenes::{add_material, empty, model1, model2, point_light, psnr};
@@ -298,6 +298,28 @@ fn thread_count_does_not_change_the_image() {
     assert!(with(8) == one);
 }
 
+/// The tracer's AVX2 copy gives the baseline's image bit for bit (`render/isa.rs`), for the
+/// models and for a field of two thousand spheres (the tree's walks, frustum and shaft cuts,
+/// glass among them). Trivially true on a processor without AVX2.
+#[test]
+fn instruction_set_does_not_change_the_image() {
+    let mut field = sphere_field(96, 72);
+    field.settings.max_depth = 3;
+    for scene in [model1(160, 120), model2(160, 120), field] {
+        let with = |isa| {
+            render_with(
+                &scene,
+                &RenderOptions {
+                    isa,
+                    threads: Some(2),
+                    ..RenderOptions::default()
+                },
+            )
+        };
+        assert!(with(Isa::Best) == with(Isa::Baseline));
+    }
+}
+
 /// Pixels whose ray tree (eye ray, reflections, refractions) meets an object with `pick`, from
 /// a reference pass where only those objects are visible (lighting off: each hit adds its
 /// diffuse colour; the tree's weights are unchanged).
@@ -572,8 +594,16 @@ fn fixed_epsilon_overrides_auto() {
 /// without any wrong hit.
 #[test]
 fn many_spheres_match_the_reference() {
-    let mut scene = model1(96, 72);
+    let mut scene = sphere_field(96, 72);
     scene.settings.max_depth = 2;
+    let (fast, oracle) = (as_f64(&quick(&scene)), reference_f64(&scene));
+    let p = psnr(&fast, &oracle);
+    assert!(p >= 50.0, "PSNR {p} dB");
+}
+
+/// model1's camera, lights and floor over two thousand small spheres, one in seven glass.
+fn sphere_field(width: u32, height: u32) -> Scene {
+    let mut scene = model1(width, height);
     scene.spheres.clear();
     let glass = add_material(
         &mut scene,
@@ -602,9 +632,7 @@ fn many_spheres_match_the_reference() {
             material,
         });
     }
-    let (fast, oracle) = (as_f64(&quick(&scene)), reference_f64(&scene));
-    let p = psnr(&fast, &oracle);
-    assert!(p >= 50.0, "PSNR {p} dB");
+    scene
 }
 
 /// A glass that both reflects and refracts, between two mirrors, at depth 64 with no cutoff:

@@ -12,7 +12,7 @@ use crate::limits::{MAX_DEPTH, MAX_DIMENSION, MAX_QUEUE_CAPACITY, MAX_SAMPLES, M
 use crate::render::bands::RenderedBands;
 use crate::render::output::{Format, ImageHeader, OutputError, PartTag, write_bands};
 use crate::render::region::{PartIndex, Region};
-use crate::render::{Progress, RayStats, RenderOptions};
+use crate::render::{Isa, Progress, RayStats, RenderOptions};
 use crate::scene::{Epsilon, Scene};
 use crate::source::Source;
 
@@ -77,6 +77,10 @@ pub struct RenderArgs {
     /// Render only the pixels X0 ≤ x < X1, Y0 ≤ y < Y1 of the frame.
     #[arg(long, value_name = "X0,Y0,X1,Y1", allow_hyphen_values = true)]
     region: Option<Region>,
+    /// The instructions the tracer uses: `best` is AVX2 where the processor has it, `baseline`
+    /// is SSE2 always. The image does not depend on it.
+    #[arg(long, value_enum, default_value_t = IsaArg::Best)]
+    isa: IsaArg,
     /// Print ray counts by kind, times and Mrays/s.
     #[arg(long)]
     stats: bool,
@@ -85,6 +89,15 @@ pub struct RenderArgs {
     quiet: bool,
     #[command(flatten)]
     front: FrontArgs,
+}
+
+/// `--isa`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum IsaArg {
+    /// AVX2 where the processor has it, else baseline.
+    Best,
+    /// Baseline x86-64 (SSE2).
+    Baseline,
 }
 
 fn parse_cutoff(text: &str) -> Result<f64, String> {
@@ -169,6 +182,10 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
     let options = RenderOptions {
         threads: args.threads.map(|t| t as usize),
         queue_capacity: args.queue_capacity as usize,
+        isa: match args.isa {
+            IsaArg::Best => Isa::Best,
+            IsaArg::Baseline => Isa::Baseline,
+        },
         ..RenderOptions::default()
     };
     let (width, height) = (scene.settings.width, scene.settings.height);
@@ -266,7 +283,8 @@ pub(super) fn run(args: &RenderArgs, io: &mut Io<'_>, progress_bar: bool) -> u8 
             stats_text(
                 &stats,
                 &times,
-                prepared.adaptive > 0.0 && prepared.samples > 1
+                prepared.adaptive > 0.0 && prepared.samples > 1,
+                options.isa
             )
         );
     }
@@ -331,13 +349,14 @@ fn samples_text(stats: &RayStats, adaptive: bool) -> String {
 }
 
 /// The `--stats` report.
-fn stats_text(stats: &RayStats, t: &Times, adaptive: bool) -> String {
+fn stats_text(stats: &RayStats, t: &Times, adaptive: bool, isa: Isa) -> String {
     let mrays = stats.total() as f64 / t.trace.as_secs_f64().max(1e-9) / 1e6;
     format!(
         "rays: {} eye, {} reflection, {} refraction, {} light ({} blocked), {} cut off, {} over \
          the budget; {} in all\n\
          {}\n\
-         time: prepare {:.3} s, trace {:.3} s ({mrays:.1} Mrays/s), write {:.3} s, total {:.3} s\n",
+         time: prepare {:.3} s, trace {:.3} s ({mrays:.1} Mrays/s), write {:.3} s, total {:.3} s\n\
+         instructions: {}\n",
         stats.eye,
         stats.reflection,
         stats.refraction,
@@ -351,5 +370,6 @@ fn stats_text(stats: &RayStats, t: &Times, adaptive: bool) -> String {
         t.trace.as_secs_f64(),
         t.write.as_secs_f64(),
         t.total.as_secs_f64(),
+        isa.describe(),
     )
 }

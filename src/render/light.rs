@@ -121,7 +121,7 @@ impl PreparedLight {
     }
 
     /// Direction, distance and `att · spot` at the point `p`.
-    #[inline]
+    #[inline(always)]
     pub fn sample(&self, p: Vec3) -> LightSample {
         if self.directional {
             return LightSample {

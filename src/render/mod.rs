@@ -19,6 +19,7 @@ pub mod bvh;
 pub mod camera;
 pub mod film;
 pub mod integrator;
+pub mod isa;
 pub mod light;
 pub mod media;
 pub mod merge;
@@ -41,6 +42,7 @@ use std::sync::atomic::AtomicBool;
 use crate::scene::Scene;
 
 pub use film::{Film, Image};
+pub use isa::Isa;
 pub use prepared::PreparedScene;
 pub use region::Region;
 
@@ -55,6 +57,8 @@ pub struct RenderOptions {
     pub queue_capacity: usize,
     /// Rays a worker traces between progress reports (and film publications); at least 1.
     pub progress_every: u64,
+    /// The instructions the tracer's loop uses ([`Isa`]). The image does not depend on it.
+    pub isa: Isa,
 }
 
 /// The default queue capacity: 4096 object rays (80 bytes each) plus 4096 light rays (48 bytes)
@@ -67,12 +71,14 @@ pub const DEFAULT_QUEUE_CAPACITY: usize = 4096;
 pub use crate::limits::MAX_QUEUE_CAPACITY;
 
 impl Default for RenderOptions {
-    /// All cores, [`DEFAULT_QUEUE_CAPACITY`], a progress report every 2^18 rays per worker.
+    /// All cores, [`DEFAULT_QUEUE_CAPACITY`], a progress report every 2^18 rays per worker, the
+    /// best instructions the processor has.
     fn default() -> Self {
         RenderOptions {
             threads: None,
             queue_capacity: DEFAULT_QUEUE_CAPACITY,
             progress_every: 1 << 18,
+            isa: Isa::Best,
         }
     }
 }

@@ -94,7 +94,7 @@ impl PreparedScene {
     }
 
     /// The surface point of a hit found by [`PreparedScene::closest_hit`].
-    #[inline]
+    #[inline(always)]
     pub fn surface_point(&self, o: Vec3, d: Vec3, hit: Hit) -> SurfacePoint {
         let (o64, d64) = (o.as_dvec3(), d.as_dvec3());
         let ns = self.spheres.len();

@@ -40,13 +40,15 @@ impl<T> RingQueue<T> {
 
     /// Hands every waiting item to `each` in front-to-back runs of at most `n` (at least 1),
     /// and empties the queue.
-    #[inline]
+    #[inline(always)]
     pub fn drain_runs(&mut self, n: usize, mut each: impl FnMut(&[T])) {
         let (front, back) = self.items.as_slices();
-        front
-            .chunks(n.max(1))
-            .chain(back.chunks(n.max(1)))
-            .for_each(&mut each);
+        // One call site, so that `each` is inlined once.
+        for part in [front, back] {
+            for run in part.chunks(n.max(1)) {
+                each(run);
+            }
+        }
         self.items.clear();
     }
 

@@ -25,7 +25,7 @@ use super::queries::NO_OBJECT;
 use super::queue::RingQueue;
 use super::region::Region;
 use super::shafts::Shafts;
-use super::{Progress, RayStats, RenderError, RenderOptions};
+use super::{Isa, Progress, RayStats, RenderError, RenderOptions};
 
 mod shading;
 
@@ -174,7 +174,13 @@ pub(crate) fn render(
     // adaptive splitting would make one per split.
     let next_tile = AtomicUsize::new(0);
     let per_thread = pool.broadcast(|_| {
-        let mut worker = Worker::new(prepared, &shared, options.queue_capacity, samples);
+        let mut worker = Worker::new(
+            prepared,
+            &shared,
+            options.queue_capacity,
+            samples,
+            options.isa,
+        );
         let mut stats = RayStats::default();
         while let Some(tile) = tiles.get(next_tile.fetch_add(1, Ordering::Relaxed)) {
             stats += worker.render_tile(*tile)?;
@@ -223,6 +229,8 @@ struct Worker<'a> {
     eye_cut: Cut,
     eye_cut_made: bool,
     stats: RayStats,
+    /// Whether the tracer's loop runs its AVX2 copy (`isa.rs`).
+    avx2: bool,
     /// Rays traced but not yet added to the shared count.
     unreported: u64,
     /// Rays traced since this worker's last progress report (across tiles).
@@ -237,6 +245,7 @@ impl<'a> Worker<'a> {
         shared: &'a Shared<'a>,
         capacity: usize,
         samples: u32,
+        isa: Isa,
     ) -> Self {
         Worker {
             scene,
@@ -258,6 +267,7 @@ impl<'a> Worker<'a> {
             eye_cut: Cut::default(),
             eye_cut_made: false,
             stats: RayStats::default(),
+            avx2: isa.uses_avx2(),
             unreported: 0,
             since_progress: 0,
             since_poll: 0,
@@ -378,6 +388,39 @@ impl<'a> Worker<'a> {
         total: u64,
         eye: impl Fn(u64) -> EyeSample,
     ) -> Result<(), RenderError> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: the one requirement of a `target_feature` function is that the processor
+            // has the features it enables. `avx2` is set only from `Isa::uses_avx2`, which is
+            // true only where `is_x86_feature_detected!` found each of them on this processor.
+            return unsafe { self.trace_eye_rays_avx2(total, eye) };
+        }
+        self.trace_eye_rays_on(total, eye)
+    }
+
+    /// [`Worker::trace_eye_rays_on`] compiled with AVX2 and the bit-manipulation extensions
+    /// (`isa.rs`): the loop and everything it inlines, which is the whole of a ray's work but
+    /// the per-batch shaft and per-tile frustum cuts. The list matches `isa::avx2_present`;
+    /// FMA stays off, so that the image is the baseline's.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
+    fn trace_eye_rays_avx2(
+        &mut self,
+        total: u64,
+        eye: impl Fn(u64) -> EyeSample,
+    ) -> Result<(), RenderError> {
+        self.trace_eye_rays_on(total, eye)
+    }
+
+    /// The loop of [`Worker::trace_eye_rays`], inlined into each instruction set's copy. Each
+    /// ray's work below it is `inline(always)`, with one call site each, so that it is compiled
+    /// into the copy rather than called in baseline code.
+    #[inline(always)]
+    fn trace_eye_rays_on(
+        &mut self,
+        total: u64,
+        eye: impl Fn(u64) -> EyeSample,
+    ) -> Result<(), RenderError> {
         // Keep half the queue free for the children of the rays in it.
         let feed_limit = (self.objects.capacity() / 2).max(1);
         let mut next = 0u64;
@@ -389,12 +432,16 @@ impl<'a> Worker<'a> {
                 self.stats.eye += 1;
                 next += 1;
             }
-            let Some(ray) = self.objects.pop() else {
+            let Some(mut ray) = self.objects.pop() else {
                 break;
             };
-            self.trace_object(ray);
-            while let Some(ray) = self.spill.pop() {
+            // The ray, then its spilled descendants, depth first: one call site.
+            loop {
                 self.trace_object(ray);
+                match self.spill.pop() {
+                    Some(child) => ray = child,
+                    None => break,
+                }
             }
             self.since_poll += 1;
             if self.since_poll >= CANCEL_POLL {

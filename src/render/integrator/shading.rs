@@ -23,6 +23,7 @@ impl Worker<'_> {
     }
 
     /// Object ray: nearest hit, immediate colour, light rays, children.
+    #[inline(always)]
     pub(super) fn trace_object(&mut self, ray: ObjectRay) {
         self.count_ray();
         let scene = self.scene;
@@ -107,7 +108,7 @@ impl Worker<'_> {
     }
 
     /// Immediate colour plus one light ray per light in front of the surface.
-    #[inline]
+    #[inline(always)]
     fn shade(
         &mut self,
         ray: &ObjectRay,
@@ -198,12 +199,14 @@ impl Worker<'_> {
         }
     }
 
+    #[inline(always)]
     fn push_child(&mut self, ray: ObjectRay) {
         if let Err(ray) = self.objects.push(ray) {
             self.spill.push(ray);
         }
     }
 
+    #[inline(always)]
     fn push_light(&mut self, ray: LightRay) {
         if let Err(ray) = self.lights.push(ray) {
             self.drain_lights();
@@ -214,14 +217,17 @@ impl Worker<'_> {
 
     /// Traces every waiting light ray (light rays spawn nothing), in batches that share their
     /// shafts (`shafts.rs`).
+    #[inline(always)]
     pub(super) fn drain_lights(&mut self) {
         let scene = self.scene;
         let (stack, sums, stats) = (&mut self.stack, &mut self.sums, &mut self.stats);
         let (blockers, shafts) = (&mut self.blockers, &mut self.shafts);
         let mut traced = 0u64;
         // In place, in queue order: each ray is read where it lies rather than moved out first.
-        self.lights
-            .drain_runs(crate::render::shafts::BATCH, |batch| {
+        self.lights.drain_runs(
+            crate::render::shafts::BATCH,
+            #[inline(always)]
+            |batch| {
                 shafts.prepare(
                     scene,
                     batch.iter().map(|ray| ShadowRay {
@@ -244,7 +250,8 @@ impl Worker<'_> {
                         Shadow::Blocked => stats.blocked += 1,
                     }
                 }
-            });
+            },
+        );
         self.unreported += traced;
         self.since_progress += traced;
     }
