@@ -1,8 +1,8 @@
 //! The frame buffer: order-independent fixed-point accumulation, readable while rendering.
 //!
-//! Each contribution is rounded to a multiple of 2^-48 and summed as a saturating u128 per
-//! channel. Integer addition is associative, so the image is bit-identical whatever order rays
-//! finish in — for any thread count and any queue capacity. 48 fractional bits carry radiance
+//! Each contribution is rounded to a multiple of 2^-48 and summed as a u128 per channel, which
+//! the bounded ray count keeps from overflowing. Integer addition is associative, so the image
+//! is bit-identical whatever order rays finish in — for any thread count and any queue capacity. 48 fractional bits carry radiance
 //! down to 1e-9 within 2e-6 relative, and a contribution may be up to 2^32 ≈ 4.3e9 without
 //! losing its integer part, so float outputs are neither clamped nor coarsely quantised at any
 //! sample count (1e9 at 4096 samples is 2^90 units). Workers accumulate a tile privately
@@ -17,6 +17,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::region::Region;
+use crate::limits::{MAX_LIGHTS, MAX_SAMPLES, RAYS_PER_SAMPLE};
 use crate::scene::Scene;
 
 /// Fractional bits of the fixed-point sums: a unit of radiance is 2^48.
@@ -28,21 +29,32 @@ const FIXED_ONE: f64 = (1u64 << FRACTION_BITS) as f64;
 /// A contribution in fixed point: `x · 2^48` rounded to the nearest integer (halves up);
 /// negative, zero and NaN give 0, values from 2^80 up saturate.
 ///
-/// Below 2^15 (every contribution of a plausible scene) the product fits an i64, whose
-/// conversion is one instruction, as is adding ½ to round. Above, the value is taken exactly
-/// from the float's bits: `x = m · 2^(e−23)` with a 24-bit significand `m`, so it is `m`
-/// shifted left by `e − 23 + 48` (a float-to-u128 cast would be a library call).
+/// Exactly, from the float's bits: `x = m · 2^(e − 150)` with the 24-bit significand `m` and
+/// the biased exponent `e`, so `x · 2^48 = m · 2^(e − 102)`. Below 2^15 (every contribution of a
+/// plausible scene) that is `m` shifted within a u64: left, or right with half the last place
+/// added first to round. Integer steps only: a conversion through f64 and back to an integer
+/// would cost Rust's saturating cast (its NaN and range tests) on top.
 #[inline]
 pub fn to_fixed(x: f32) -> u128 {
-    let y = f64::from(x) * FIXED_ONE;
-    if y < 9_223_372_036_854_775_808.0 {
-        // Negative values give a negative integer: 0.
-        return ((y + 0.5) as i64).max(0) as u128;
+    let bits = x.to_bits();
+    // The biased exponent, or from 256 up with the sign bit; 142 is [2^15, 2^16).
+    let e = bits >> 23;
+    if e < 142 {
+        let m = u64::from((bits & 0x7f_ffff) | 0x80_0000);
+        let fixed = if e >= 102 {
+            m << (e - 102)
+        } else {
+            // From a shift of 25 on, `m < 2^24` is below half the last place: 0. So are zero
+            // and the subnormals (e = 0), which have no leading 1 and an even smaller scale.
+            let k = 102 - e;
+            if k > 24 { 0 } else { (m + (1 << (k - 1))) >> k }
+        };
+        return u128::from(fixed);
     }
     to_fixed_large(x)
 }
 
-/// [`to_fixed`] from 2^15 up, and NaN.
+/// [`to_fixed`] of negative values, NaN, and from 2^15 up.
 #[cold]
 fn to_fixed_large(x: f32) -> u128 {
     if !(x > 0.0) {
@@ -336,6 +348,15 @@ impl Film {
     }
 }
 
+/// The most contributions one slot of a tile's sums receives: each of a sample's object rays (at
+/// most its ray budget) adds one colour (the immediate one, the background or the diffuse one)
+/// and at most one light ray per light, and a slot sums at most every sample of one pixel.
+const MAX_ADDS: u128 = MAX_SAMPLES as u128 * RAYS_PER_SAMPLE as u128 * (1 + MAX_LIGHTS as u128);
+
+// Each contribution is at most 2^80 ([`to_fixed`]'s cap), so a slot's sum stays below
+// `MAX_ADDS · 2^80`, about 2^119: inside a u128.
+const _: () = assert!(MAX_ADDS < 1 << 48);
+
 /// A worker's private sums for one tile.
 #[derive(Debug, Default)]
 pub(crate) struct TileSums {
@@ -349,14 +370,15 @@ impl TileSums {
         self.sums.resize(3 * pixels, 0);
     }
 
-    /// Adds a contribution to pixel `pixel` of the tile.
+    /// Adds a contribution to pixel `pixel` of the tile. The sums cannot overflow
+    /// ([`MAX_ADDS`]), so they add without saturating.
     #[inline]
     pub fn add(&mut self, pixel: u32, c: Vec3) {
         let i = 3 * pixel as usize;
         if let Some(s) = self.sums.get_mut(i..i + 3) {
-            s[0] = s[0].saturating_add(to_fixed(c.x));
-            s[1] = s[1].saturating_add(to_fixed(c.y));
-            s[2] = s[2].saturating_add(to_fixed(c.z));
+            s[0] += to_fixed(c.x);
+            s[1] += to_fixed(c.y);
+            s[2] += to_fixed(c.z);
         }
     }
 }
@@ -389,6 +411,32 @@ mod tests {
         assert_eq!(to_u8(0.5), 128);
         assert_eq!(to_u8(2.0), 255);
         assert_eq!(to_u8(f32::NAN), 0);
+    }
+
+    /// The integer steps against the definition in f64: `x · 2^48` is exact in f64 for every
+    /// f32, and so is adding ½ below 2^52, so `floor(x · 2^48 + ½)` there is the rounding half
+    /// up. Every 65,521st bit pattern (all signs and exponents) and each exponent's first and
+    /// last patterns.
+    #[test]
+    fn fixed_point_is_the_rounded_product_for_every_kind_of_float() {
+        let want = |x: f32| -> u128 {
+            let y = f64::from(x) * FIXED_ONE;
+            if !(y > 0.0) {
+                0
+            } else if y < 4_503_599_627_370_496.0 {
+                (y + 0.5).floor() as u128
+            } else if y < 1.2089258196146292e24 {
+                // From 2^52 up, y is an integer; below 2^80 it is the value itself.
+                y as u128
+            } else {
+                1 << 80
+            }
+        };
+        let edges = (0..512u32).flat_map(|e| [e << 23, (e << 23) | 0x7f_ffff]);
+        for bits in (0..=u32::MAX).step_by(65_521).chain(edges) {
+            let x = f32::from_bits(bits);
+            assert_eq!(to_fixed(x), want(x), "{bits:#010x} ({x:e})");
+        }
     }
 
     #[test]
