@@ -371,8 +371,9 @@ impl TileSums {
     }
 
     /// Adds a contribution to pixel `pixel` of the tile. The sums cannot overflow
-    /// ([`MAX_ADDS`]), so they add without saturating.
-    #[inline]
+    /// ([`MAX_ADDS`]), so they add without saturating. Inlined into the tracer's loop
+    /// (`isa.rs`).
+    #[inline(always)]
     pub fn add(&mut self, pixel: u32, c: Vec3) {
         let i = 3 * pixel as usize;
         if let Some(s) = self.sums.get_mut(i..i + 3) {

@@ -168,6 +168,7 @@ impl Worker<'_> {
 
     /// The transmitted direction and media stack: Snell's law with `n1/n2` from the media stack;
     /// total internal reflection sends the ray along the mirror direction, staying inside.
+    #[inline(always)]
     fn refraction(
         &self,
         ray: &ObjectRay,
