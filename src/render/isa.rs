@@ -10,8 +10,9 @@
 //! Both copies compute the same image, bit for bit: every floating-point operation is IEEE 754
 //! basic arithmetic, which rounds the same in SSE2 and AVX encodings, and Rust never contracts a
 //! multiply and an add into one fused operation unless asked (`mul_add`, which the renderer does
-//! not call; FMA is also not among the features enabled). So the choice changes only speed, and
-//! a render split over machines with and without AVX2 still joins seamlessly.
+//! not call; FMA is also not among the features enabled). So the choice changes only speed.
+//! (Across machines, the C library's own variants are outside this: glibc picks `powf`, which
+//! non-whole exponents call, and the checker's `sin` and `cos` by the processor's features.)
 
 /// The instructions the tracer's loop uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
