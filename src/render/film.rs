@@ -1,15 +1,15 @@
 //! The frame buffer: order-independent fixed-point accumulation, readable while rendering.
 //!
-//! Each contribution is rounded to a multiple of 2^-48 and summed as a u128 per channel, which
-//! the bounded ray count keeps from overflowing. Integer addition is associative, so the image
-//! is bit-identical whatever order rays finish in — for any thread count and any queue capacity. 48 fractional bits carry radiance
-//! down to 1e-9 within 2e-6 relative, and a contribution may be up to 2^32 ≈ 4.3e9 without
-//! losing its integer part, so float outputs are neither clamped nor coarsely quantised at any
-//! sample count (1e9 at 4096 samples is 2^90 units). Workers accumulate a tile privately
-//! and publish it into the film's atomics with relaxed stores (each tile has one writer), so a
-//! viewer can read the film at any time and see whole contributions. Every pixel belongs to one
-//! tile, so the film itself sums nothing: it keeps each channel's published value as f32 bits,
-//! converted from the fixed-point sum by one fixed formula (half the memory of the sums).
+//! Each contribution is rounded to a multiple of 2^-48 and summed as a u128 per channel, which the
+//! bounded ray count keeps from overflowing. Integer addition is associative, so the image is
+//! bit-identical whatever order rays finish in — for any thread count and any queue capacity. 48
+//! fractional bits carry radiance down to 1e-9 within 2e-6 relative, and a contribution may be up
+//! to 2^32 ≈ 4.3e9 without losing its integer part, so float outputs are neither clamped nor
+//! coarsely quantised at any sample count (1e9 at 4096 samples is 2^90 units). Workers accumulate a
+//! tile privately and publish it into the film's atomics with relaxed stores (each tile has one
+//! writer), so a viewer can read the film at any time and see whole contributions. Every pixel
+//! belongs to one tile, so the film itself sums nothing: it keeps each channel's published value as
+//! f32 bits, converted from the fixed-point sum by one fixed formula (half the memory of the sums).
 
 use std::sync::atomic::{AtomicU32, Ordering};
 

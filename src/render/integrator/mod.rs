@@ -413,8 +413,9 @@ impl<'a> Worker<'a> {
     }
 
     /// The loop of [`Worker::trace_eye_rays`], inlined into each instruction set's copy. Each
-    /// ray's work below it is `inline(always)`, with one call site each, so that it is compiled
-    /// into the copy rather than called in baseline code.
+    /// ray's work below it is `inline(always)`, so that it is compiled into the copy rather than
+    /// called in baseline code, and has one call site (the light queue's drain two: when the
+    /// queue is full, and at the end), so that it is compiled once a copy.
     #[inline(always)]
     fn trace_eye_rays_on(
         &mut self,
