@@ -617,7 +617,8 @@ mod deterministic_build {
 
     /// The build splits its work over rayon's threads near the root; the tree must not depend
     /// on how many there are. 100,000 boxes split in parallel down to depth 2 on two threads
-    /// and 4 on five (one thread builds serially).
+    /// and 4 on five (one thread builds serially); 300,000 also bin and partition their
+    /// largest nodes in chunks on several threads.
     #[test]
     fn the_tree_is_the_same_for_any_thread_count() {
         let in_pool = |threads: usize, n: u32| {
@@ -627,7 +628,7 @@ mod deterministic_build {
                 .unwrap()
                 .install(|| hash(n))
         };
-        for n in [3u32, 17, 1000, 100_000] {
+        for n in [3u32, 17, 1000, 100_000, 300_000] {
             let one = in_pool(1, n);
             assert_eq!(in_pool(2, n), one, "{n} boxes");
             assert_eq!(in_pool(5, n), one, "{n} boxes");

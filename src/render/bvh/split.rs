@@ -5,6 +5,7 @@
 //! the other buffer of [`Work`], which then holds them.
 
 use glam::{DVec3, Vec3A, Vec4};
+use rayon::prelude::*;
 
 use super::{Aabb, BINS, GROUP, MAX_LEAF, SimdBounds};
 
@@ -215,6 +216,13 @@ pub(super) fn small_split(work: &mut Work<'_>, axis: usize) -> (usize, Summary, 
     (best.1, Summary::of(left), Summary::of(right))
 }
 
+/// Nodes of at least this many primitives bin and partition on rayon's threads, in chunks of
+/// at least [`PARALLEL_CHUNK`], while fewer subtrees are being built than there are threads
+/// (near the root, where the other threads would wait). Counts and unions are exact and the
+/// partition keeps each side's order, so the split is the same as on one thread.
+const PARALLEL_SPLIT: usize = 1 << 17;
+const PARALLEL_CHUNK: usize = 1 << 15;
+
 /// The binned-SAH split of `work.items` along `axis`: partitions them (stably: each side keeps
 /// its order, so the tree is deterministic) and returns the split position, or `None` when a
 /// leaf is cheaper (cost model: traversal 1, each group of primitives 1).
@@ -225,41 +233,55 @@ pub(super) fn sah_split(
     extent: f32,
     bounds: Aabb,
 ) -> Option<(usize, Summary, Summary)> {
+    let binner = Binner {
+        axis,
+        cmin,
+        scale: BINS as f32 / extent,
+    };
+    let threads = if work.items.len() >= PARALLEL_SPLIT {
+        rayon::current_num_threads()
+    } else {
+        1
+    };
+    let chunk = (work.items.len() / (4 * threads)).max(PARALLEL_CHUNK);
+    let parallel = threads > 1
+        && 1usize
+            .checked_shl(work.depth)
+            .is_some_and(|tasks| tasks < threads);
     let mut counts = [0usize; BINS];
     // Each bin's box and centroid bounds: the children's summaries are unions of them.
     // Two sets, for even and odd items, merged after: consecutive primitives often fall in
     // one bin, and a single set would chain each update on the one before through memory.
     let mut sets = [[Summary::EMPTY; BINS]; 2];
-    // The doubled centroid's bin, as in `Summary::add`: the largest centroid, at exactly
-    // BINS, and any rounding past it land in the last bin. Clamped in f32 (NaN to the first
-    // bin, as a saturating `as` would put it), and converted through i32: a float-to-usize
-    // conversion is two conversions and a select on x86-64, to-i32 is one.
-    let scale = BINS as f32 / extent;
-    let bin_of = |p: &Prim| {
-        ((p.doubled_centre(axis) - cmin) * scale)
-            .max(0.0)
-            .min((BINS - 1) as f32) as i32 as usize
+    let bin_summaries: [Summary; BINS] = if parallel {
+        let summaries;
+        (counts, summaries) = work
+            .items
+            .par_chunks(chunk)
+            .zip(work.bins.par_chunks_mut(chunk))
+            .map(|(items, bins)| {
+                let mut counts = [0usize; BINS];
+                let mut sets = [[Summary::EMPTY; BINS]; 2];
+                binner.bin(items, bins, &mut counts, &mut sets);
+                (
+                    counts,
+                    std::array::from_fn(|b| sets[0][b].union(sets[1][b])),
+                )
+            })
+            .reduce(
+                || ([0; BINS], [Summary::EMPTY; BINS]),
+                |(ca, sa), (cb, sb)| {
+                    (
+                        std::array::from_fn(|b| ca[b] + cb[b]),
+                        std::array::from_fn(|b| sa[b].union(sb[b])),
+                    )
+                },
+            );
+        summaries
+    } else {
+        binner.bin(work.items, work.bins, &mut counts, &mut sets);
+        std::array::from_fn(|b| sets[0][b].union(sets[1][b]))
     };
-    let pairs = work
-        .items
-        .chunks_exact(2)
-        .zip(work.bins.chunks_exact_mut(2));
-    for (p, bin) in pairs {
-        let (b0, b1) = (bin_of(&p[0]), bin_of(&p[1]));
-        (bin[0], bin[1]) = (b0 as u8, b1 as u8);
-        counts[b0] += 1;
-        counts[b1] += 1;
-        sets[0][b0].add(&p[0]);
-        sets[1][b1].add(&p[1]);
-    }
-    if work.items.len() % 2 == 1 {
-        let last = work.items.len() - 1;
-        let b = bin_of(&work.items[last]);
-        work.bins[last] = b as u8;
-        counts[b] += 1;
-        sets[0][b].add(&work.items[last]);
-    }
-    let bin_summaries: [Summary; BINS] = std::array::from_fn(|b| sets[0][b].union(sets[1][b]));
     let bin_boxes = bin_summaries.map(|s| s.bounds());
     // Cost of splitting after each bin, from prefix and suffix sweeps.
     let mut best = (f64::INFINITY, 0usize);
@@ -292,25 +314,129 @@ pub(super) fn sah_split(
     }
     // Bins 0..=best go left, the rest right, each in its order, into the other buffer, which
     // then holds the items.
-    let mid: usize = counts[..=best.1].iter().sum();
-    let (mut l, mut r) = (0, mid);
-    for (p, &bin) in work.items.iter().zip(work.bins.iter()) {
-        // Without a branch: which side a primitive goes to is a coin toss to the predictor.
-        let left = usize::from(usize::from(bin) <= best.1);
-        let at = if left == 1 { l } else { r };
-        work.scratch[at] = *p;
-        l += left;
-        r += 1 - left;
+    let last_left = best.1;
+    let mid: usize = counts[..=last_left].iter().sum();
+    if parallel {
+        let (left, right) = work.scratch.split_at_mut(mid);
+        // Each chunk's share of either side, in chunk order: the chunks' counts cut the sides
+        // (at most `4 · threads + 1` chunks, by the chunk size).
+        let shares: Vec<usize> = work
+            .bins
+            .par_chunks(chunk)
+            .map(|bins| {
+                bins.iter()
+                    .filter(|&&b| usize::from(b) <= last_left)
+                    .count()
+            })
+            .collect();
+        let (mut lefts, mut rights) = (Vec::new(), Vec::new());
+        let (mut l, mut r) = (left, right);
+        for (k, &share) in shares.iter().enumerate() {
+            let len = chunk.min(items - k * chunk);
+            let (a, rest) = std::mem::take(&mut l).split_at_mut(share);
+            let (b, rest_r) = std::mem::take(&mut r).split_at_mut(len - share);
+            lefts.push(a);
+            rights.push(b);
+            (l, r) = (rest, rest_r);
+        }
+        work.items
+            .par_chunks(chunk)
+            .zip(work.bins.par_chunks(chunk))
+            .zip(lefts.into_par_iter().zip(rights.into_par_iter()))
+            .for_each(|((items, bins), (l, r))| partition_chunk(items, bins, last_left, l, r));
+    } else {
+        let (mut l, mut r) = (0, mid);
+        for (p, &bin) in work.items.iter().zip(work.bins.iter()) {
+            // Without a branch: which side a primitive goes to is a coin toss to the predictor.
+            let left = usize::from(usize::from(bin) <= last_left);
+            let at = if left == 1 { l } else { r };
+            work.scratch[at] = *p;
+            l += left;
+            r += 1 - left;
+        }
     }
     std::mem::swap(&mut work.items, &mut work.scratch);
     work.home = !work.home;
-    let left = bin_summaries[..=best.1]
+    let left = bin_summaries[..=last_left]
         .iter()
         .fold(Summary::EMPTY, |a, &b| a.union(b));
-    let right = bin_summaries[best.1 + 1..]
+    let right = bin_summaries[last_left + 1..]
         .iter()
         .fold(Summary::EMPTY, |a, &b| a.union(b));
     Some((mid, left, right))
+}
+
+/// Where a node's primitives fall among the SAH bins along one axis.
+#[derive(Clone, Copy)]
+struct Binner {
+    axis: usize,
+    cmin: f32,
+    scale: f32,
+}
+
+impl Binner {
+    /// Each primitive's bin into `bins`, added to its bin's count and to its bin's summary in
+    /// `sets` (even items to the first set, odd ones to the second).
+    #[inline(always)]
+    fn bin(
+        &self,
+        items: &[Prim],
+        bins: &mut [u8],
+        counts: &mut [usize; BINS],
+        sets: &mut [[Summary; BINS]; 2],
+    ) {
+        // The doubled centroid's bin, as in `Summary::add`: the largest centroid, at exactly
+        // BINS, and any rounding past it land in the last bin. Clamped in f32 (NaN to the
+        // first bin, as a saturating `as` would put it), and converted through i32: a
+        // float-to-usize conversion is two conversions and a select on x86-64, to-i32 is one.
+        let (axis, cmin, scale) = (self.axis, self.cmin, self.scale);
+        let bin_of = |p: &Prim| {
+            ((p.doubled_centre(axis) - cmin) * scale)
+                .max(0.0)
+                .min((BINS - 1) as f32) as i32 as usize
+        };
+        for (p, bin) in items.chunks_exact(2).zip(bins.chunks_exact_mut(2)) {
+            let (b0, b1) = (bin_of(&p[0]), bin_of(&p[1]));
+            (bin[0], bin[1]) = (b0 as u8, b1 as u8);
+            counts[b0] += 1;
+            counts[b1] += 1;
+            sets[0][b0].add(&p[0]);
+            sets[1][b1].add(&p[1]);
+        }
+        if items.len() % 2 == 1 {
+            let last = items.len() - 1;
+            let b = bin_of(&items[last]);
+            bins[last] = b as u8;
+            counts[b] += 1;
+            sets[0][b].add(&items[last]);
+        }
+    }
+}
+
+/// A chunk's part of a parallel partition: moves the items of bins up to `last_left` into
+/// `left` and the rest into `right`, each side in its order. Two slices, as the chunks' shares
+/// of either side are apart; the serial partition's one buffer and one select of the index
+/// take fewer instructions.
+fn partition_chunk(
+    items: &[Prim],
+    bins: &[u8],
+    last_left: usize,
+    left: &mut [Prim],
+    right: &mut [Prim],
+) {
+    let (mut l, mut r) = (0, 0);
+    for (p, &bin) in items.iter().zip(bins) {
+        // Without a branch: which side a primitive goes to is a coin toss to the predictor.
+        let goes_left = usize::from(bin) <= last_left;
+        let (side, at) = if goes_left {
+            (&mut *left, l)
+        } else {
+            (&mut *right, r)
+        };
+        side[at] = *p;
+        l += usize::from(goes_left);
+        r += usize::from(!goes_left);
+    }
 }
 
 #[cfg(test)]
