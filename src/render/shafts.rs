@@ -1,8 +1,10 @@
-//! The shafts of a batch of light rays: per light, the cut of the tree by the region its rays in
-//! the batch stay in (`bvh/shaft.rs`, `bvh/cut.rs`), found once, so that each ray starts its
-//! walk there instead of at the root: a handful of leaves' boxes where the shaft meets few, the
-//! levels above the cut skipped where it meets many. Since a cut gives the walk's answer, none
-//! of this changes a pixel.
+//! The shafts of a batch of light rays: per light, the cut of the tree by the region that the
+//! batch's rays from eye rays' hits stay in (`bvh/shaft.rs`, `bvh/cut.rs`), found once, so
+//! that each such ray starts its walk there instead of at the root: a handful of leaves' boxes
+//! where the shaft meets few, the levels above the cut skipped where it meets many. Rays from
+//! reflection and refraction hits are spread over the scene; in a shaft they would widen it
+//! for all, so they walk from the root. Since a cut gives the walk's answer, none of this
+//! changes a pixel.
 
 use glam::{Vec3, Vec3A};
 
@@ -12,9 +14,10 @@ use super::prepared::PreparedScene;
 /// Lights up to which batches are given shafts: each costs a pass over the batch's rays and a
 /// gathering per batch, which many lights would not repay.
 pub const SHAFT_LIGHTS: usize = 8;
-/// Light rays a batch: consecutive rays come from neighbouring pixels, so a batch's origins
-/// are close together and its shafts narrow.
-pub const BATCH: usize = 256;
+/// Light rays a batch: consecutive rays from eye rays' hits come from neighbouring pixels, so
+/// a batch's origins are close together and its shafts narrow. A shaft's gathering costs
+/// about as much as a few dozen rays' walks, which 512 rays repay where 256 did not always.
+pub const BATCH: usize = 512;
 
 /// One light ray as the shafts see it.
 #[derive(Clone, Copy, Debug)]

@@ -79,6 +79,10 @@ struct LightRay {
     pixel: u32,
     /// The light's index, for its shadow cache.
     light: u32,
+    /// Whether the ray leaves an eye ray's hit. Those of a batch start close together, within
+    /// a tile, and share the batch's shafts; the others (from reflection and refraction hits,
+    /// spread over the scene) walk from the root, and do not widen the shafts.
+    from_eye: bool,
 }
 
 /// One eye ray to feed: a sample of a frame pixel, and the slot of the tile's sums it adds to

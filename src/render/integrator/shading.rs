@@ -161,6 +161,7 @@ impl Worker<'_> {
                 contribution,
                 pixel: ray.pixel,
                 light: index as u32,
+                from_eye: ray.depth == 0,
             });
         }
         self.sums.add(ray.pixel, ray.w * immediate);
@@ -231,17 +232,20 @@ impl Worker<'_> {
             |batch| {
                 shafts.prepare(
                     scene,
-                    batch.iter().map(|ray| ShadowRay {
-                        light: ray.light,
-                        o: ray.o,
-                        d: ray.d,
-                        t_max: ray.t_max,
-                    }),
+                    batch
+                        .iter()
+                        .filter(|ray| ray.from_eye)
+                        .map(|ray| ShadowRay {
+                            light: ray.light,
+                            o: ray.o,
+                            d: ray.d,
+                            t_max: ray.t_max,
+                        }),
                 );
                 for ray in batch {
                     traced += 1;
                     let blocker = &mut blockers[ray.light as usize];
-                    let walk = match shafts.cut(ray.light) {
+                    let walk = match shafts.cut(ray.light).filter(|_| ray.from_eye) {
                         Some(cut) => Walk::Cut(cut, &mut *stack),
                         None => Walk::Tree(&mut *stack),
                     };
