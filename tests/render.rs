@@ -264,9 +264,14 @@ fn supersampled_model2_matches_the_reference() {
     assert!(p >= 50.0, "PSNR {p} dB");
 }
 
+/// The queue's capacity bounds the light queue's batches, and with them which rays share a
+/// shaft's cut and which walk from the root: in the field of two thousand spheres, with glass
+/// in the shadows and light rays from reflection and refraction hits, none of it shows.
 #[test]
 fn queue_capacity_does_not_change_the_image() {
-    for scene in [model1(160, 120), model2(160, 120)] {
+    let mut field = sphere_field(96, 72);
+    field.settings.max_depth = 3;
+    for scene in [model1(160, 120), model2(160, 120), field] {
         let default = quick(&scene);
         for capacity in [1, 2, 64] {
             let small = render_with(
