@@ -8,6 +8,7 @@ mod cuts;
 mod docs;
 mod fmt;
 mod hard;
+mod invariants;
 mod language;
 mod lights;
 mod lsp;
