@@ -19,7 +19,7 @@ mod builtins;
 pub use builtins::{BUILTINS, Builtin, CONSTANTS};
 
 /// An evaluated argument with its span.
-pub(super) type Arg = (Value, Span);
+type Arg = (Value, Span);
 
 /// How many list elements, loop iterations and evaluation steps are left, and whether a limit
 /// was hit.
