@@ -170,7 +170,7 @@ fn every_scene_file_is_the_same_with_either_instruction_set() {
     }
 }
 
-/// model1.scene and model2.scene (not the Rust-built models of tests/render.rs) at 160×120:
+/// model1.scene and model2.scene (not the Rust-built models of tests/scenes.rs) at 160×120:
 /// PSNR ≥ 50 dB against the reference.
 #[test]
 fn model_scene_files_psnr_against_the_reference() {

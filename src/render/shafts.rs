@@ -16,7 +16,7 @@ use super::prepared::PreparedScene;
 pub const SHAFT_LIGHTS: usize = 8;
 /// Light rays a batch: consecutive rays from eye rays' hits come from neighbouring pixels, so
 /// a batch's origins are close together and its shafts narrow. A shaft's gathering costs
-/// about as much as a few dozen rays' walks, which 512 rays repay where 256 did not always.
+/// about as much as a few dozen rays' walks, which a batch this size repays.
 pub const BATCH: usize = 512;
 
 /// One light ray as the shafts see it.
@@ -37,10 +37,11 @@ pub struct ShadowRay {
 pub struct Shafts {
     cuts: Vec<Cut>,
     has_cut: Vec<bool>,
-    /// Per light, the bounds of the batch's ray origins and of their far ends.
+    /// Per light, the bounds of the origins and far ends of the batch's rays that leave eye
+    /// rays' hits (the only rays the shafts serve).
     from: Vec<SimdBounds>,
     to: Vec<SimdBounds>,
-    /// Whether every ray of the light in the batch is one its shaft describes: along the
+    /// Whether every ray of the light that the shaft serves is one it describes: along the
     /// light's direction, if it is directional.
     usable: Vec<bool>,
     /// Per light, whether it is directional, and then the direction of its rays (else zero).

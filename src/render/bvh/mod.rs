@@ -35,8 +35,8 @@ const MAX_LEAF: usize = GROUP;
 /// SAH bins along the split axis (pbrt-v4 uses 12).
 const BINS: usize = 12;
 /// Below this depth the SAH chooses splits; deeper, splits are at the object median, so the
-/// depth is at most `SAH_DEPTH + ⌈log2 n⌉ ≤ 40 + 32 = 72` for any u32 count: the traversal
-/// stack of [`traverse`]'s 256 entries cannot overflow (it holds at most one entry per level).
+/// depth is at most `SAH_DEPTH + ⌈log2 n⌉ ≤ 40 + 32 = 72` for any u32 count, which bounds the
+/// traversal stack (`traverse.rs`: a cut's entries plus three per level).
 const SAH_DEPTH: u32 = 40;
 /// Children per wide node: the lanes of an SSE register.
 const WIDTH: usize = 4;

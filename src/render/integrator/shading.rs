@@ -245,7 +245,12 @@ impl Worker<'_> {
                 for ray in batch {
                     traced += 1;
                     let blocker = &mut blockers[ray.light as usize];
-                    let walk = match shafts.cut(ray.light).filter(|_| ray.from_eye) {
+                    let cut = if ray.from_eye {
+                        shafts.cut(ray.light)
+                    } else {
+                        None
+                    };
+                    let walk = match cut {
                         Some(cut) => Walk::Cut(cut, &mut *stack),
                         None => Walk::Tree(&mut *stack),
                     };
