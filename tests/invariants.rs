@@ -1,10 +1,11 @@
 //! What the image does not depend on: the queue's capacity, the thread count, the instruction
-//! set, copies of a sphere left out; and what each toggle changes: only the pixels whose rays
+//! set, copies of a sphere and spheres that are not numbers left out; and what each toggle changes: only the pixels whose rays
 //! meet what it turns off.
 
 use glam::DVec3;
+use rayq::render::bvh::HOLE;
 use rayq::render::{self, Image, Isa, RenderOptions, reference};
-use rayq::scene::{Material, Scene};
+use rayq::scene::{Material, Scene, Sphere};
 
 use crate::render::{as_f64, quick, reference_f64, render_with, sphere_field};
 use crate::scenes::{model1, model2, psnr};
@@ -169,4 +170,77 @@ fn scattered_copies_render_as_the_scene_without_them() {
     let prepared = render::prepare(&copies).unwrap();
     assert_eq!(prepared.bvh.copies, 40_000);
     assert!(quick(&copies) == quick(&once));
+}
+
+/// Spheres handed to the library with a centre or radius that is not a number, or out of f32's
+/// range (no checked scene has one), are left out and never drawn: the image is the scene's
+/// without them. Left in, their NaN boxes would make the tree of a big scene, split over
+/// threads near its root, depend on how many threads built it.
+#[test]
+fn spheres_that_are_not_numbers_are_left_out() {
+    let once = model1(16, 12);
+    let mut odd = once.clone();
+    let nan = f64::NAN;
+    for (center, radius) in [
+        (DVec3::splat(nan), 1.0),
+        (DVec3::new(0.0, 1.0, 0.0), nan),
+        (DVec3::new(0.0, 1.0, 0.0), f64::INFINITY),
+        (DVec3::new(f64::NEG_INFINITY, 1.0, 0.0), 1.0),
+        (DVec3::new(1e39, 1.0, 0.0), 1.0),
+    ] {
+        odd.spheres.insert(
+            3,
+            Sphere {
+                center,
+                radius,
+                material: 1,
+            },
+        );
+    }
+    let prepared = render::prepare(&odd).unwrap();
+    let kept: Vec<u32> = prepared
+        .bvh
+        .order
+        .iter()
+        .copied()
+        .filter(|&i| i != HOLE)
+        .collect();
+    assert_eq!(kept.len(), once.spheres.len());
+    assert!(kept.iter().all(|&i| !(3..8).contains(&i)), "{kept:?}");
+    assert!(quick(&odd) == quick(&once));
+
+    // 2^18 spheres, every 97th not a number: the same tree on one thread and on three.
+    let mut big = model1(16, 12);
+    big.spheres = (0..1u32 << 18)
+        .map(|i| {
+            let f = f64::from(i);
+            let c = DVec3::new(
+                (f * 0.754_877_666).fract(),
+                (f * 0.569_840_291).fract(),
+                0.5,
+            );
+            Sphere {
+                center: if i % 97 == 0 {
+                    DVec3::splat(nan)
+                } else {
+                    100.0 * c
+                },
+                radius: 0.01,
+                material: 1,
+            }
+        })
+        .collect();
+    let order = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| render::prepare(&big).unwrap().bvh.order)
+    };
+    let one = order(1);
+    assert_eq!(
+        one.iter().filter(|&&i| i != HOLE).count(),
+        (1 << 18) - (1 << 18) / 97 - 1
+    );
+    assert!(order(3) == one);
 }

@@ -15,7 +15,7 @@ use super::light::{Exponent, PreparedLight};
 use super::media::MediaStack;
 use super::spawn::Spawn;
 use super::sphere::{self, GroupRay, SphereGroup};
-use crate::scene::{LightKind, Material, Scene};
+use crate::scene::{LightKind, Material, Scene, Sphere};
 
 /// A material in f32.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -213,30 +213,56 @@ impl PreparedScene {
     /// of the sphere centres' bounds, not to the eye, so that it does not depend on the camera
     /// and a camera move only refits it; [`PreparedScene::try_with_tree`] then sets its boxes
     /// camera-relative.
+    ///
+    /// A sphere whose centre or radius is not a number, or so large that its box would leave
+    /// f32's range, is left out of the tree and never drawn (no checked scene has one: the
+    /// checker bounds every coordinate). The build's unions of boxes are exact only for
+    /// numbers, and a NaN would let the tree depend on how its work was split over threads.
     fn build_tree(scene: &Scene) -> Result<Bvh, OutOfMemory> {
-        let (lo, hi) = scene.spheres.iter().fold(
+        // Within this, a box relative to the origin below (the middle of such centres) stays
+        // below f32::MAX: |centre − origin| + radius ≤ 3/4 of it.
+        const REACH: f64 = f32::MAX as f64 / 4.0;
+        let drawn = |sp: &Sphere| {
+            sp.center.is_finite()
+                && sp.radius.is_finite()
+                && sp.center.abs().max_element() + sp.radius.abs() <= REACH
+        };
+        let (lo, hi) = scene.spheres.iter().filter(|sp| drawn(sp)).fold(
             (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
             |(lo, hi), sp| (lo.min(sp.center), hi.max(sp.center)),
         );
-        let origin = if scene.spheres.is_empty() {
-            DVec3::ZERO
-        } else {
+        let origin = if lo.cmple(hi).all() {
             0.5 * lo + 0.5 * hi
+        } else {
+            DVec3::ZERO
         };
-        let boxes: Vec<Aabb> = try_buffer(scene.spheres.len(), |v| {
-            v.par_extend(
-                scene
-                    .spheres
-                    .par_iter()
-                    .map(|sp| Aabb::of_sphere((sp.center - origin).as_vec3(), sp.radius as f32)),
-            )
-        })?;
+        let sphere_box =
+            |sp: &Sphere| Aabb::of_sphere((sp.center - origin).as_vec3(), sp.radius as f32);
         // Exact copies of a sphere (same centre, radius and material) are drawn once.
-        Bvh::build_keyed(&boxes, |i| {
+        let key = |i: u32| {
             let sp = &scene.spheres[i as usize];
             let c = sp.center.to_array().map(f64::to_bits);
             (c, sp.radius.to_bits(), sp.material)
-        })
+        };
+        if scene.spheres.par_iter().all(drawn) {
+            let boxes: Vec<Aabb> = try_buffer(scene.spheres.len(), |v| {
+                v.par_extend(scene.spheres.par_iter().map(sphere_box))
+            })?;
+            return Bvh::build_keyed(&boxes, key);
+        }
+        // The tree over the spheres drawn, its order then naming them by their index in the
+        // scene.
+        let ids: Vec<u32> = try_buffer(scene.spheres.len(), |v| {
+            v.extend((0..scene.spheres.len() as u32).filter(|&i| drawn(&scene.spheres[i as usize])))
+        })?;
+        let boxes: Vec<Aabb> = try_buffer(ids.len(), |v| {
+            v.extend(ids.iter().map(|&i| sphere_box(&scene.spheres[i as usize])))
+        })?;
+        let mut bvh = Bvh::build_keyed(&boxes, |k| key(ids[k as usize]))?;
+        for slot in bvh.order.iter_mut().filter(|slot| **slot != HOLE) {
+            *slot = ids[*slot as usize];
+        }
+        Ok(bvh)
     }
 
     /// Translates `scene` so the eye is the origin (in f64), converts to f32 and fits `bvh`, a
