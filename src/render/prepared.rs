@@ -227,9 +227,13 @@ impl PreparedScene {
                 && sp.radius.is_finite()
                 && sp.center.abs().max_element() + sp.radius.abs() <= REACH
         };
-        let (lo, hi) = scene.spheres.iter().filter(|sp| drawn(sp)).fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), sp| (lo.min(sp.center), hi.max(sp.center)),
+        let (lo, hi, count) = scene.spheres.iter().filter(|sp| drawn(sp)).fold(
+            (
+                DVec3::splat(f64::INFINITY),
+                DVec3::splat(f64::NEG_INFINITY),
+                0,
+            ),
+            |(lo, hi, count), sp| (lo.min(sp.center), hi.max(sp.center), count + 1),
         );
         let origin = if lo.cmple(hi).all() {
             0.5 * lo + 0.5 * hi
@@ -244,7 +248,7 @@ impl PreparedScene {
             let c = sp.center.to_array().map(f64::to_bits);
             (c, sp.radius.to_bits(), sp.material)
         };
-        if scene.spheres.par_iter().all(drawn) {
+        if count == scene.spheres.len() {
             let boxes: Vec<Aabb> = try_buffer(scene.spheres.len(), |v| {
                 v.par_extend(scene.spheres.par_iter().map(sphere_box))
             })?;

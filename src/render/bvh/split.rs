@@ -243,19 +243,21 @@ pub(super) fn sah_split(
     } else {
         1
     };
-    let chunk = (work.items.len() / (4 * threads)).max(PARALLEL_CHUNK);
     let parallel = threads > 1
         && 1usize
             .checked_shl(work.depth)
             .is_some_and(|tasks| tasks < threads);
+    let chunk = (work.items.len() / (4 * threads)).max(PARALLEL_CHUNK);
+    // In parallel, each chunk's counts, in chunk order: they cut the sides of the partition
+    // below (at most `4 · threads + 1` chunks, by the chunk size).
+    let mut chunk_counts: Vec<[usize; BINS]> = Vec::new();
     let mut counts = [0usize; BINS];
     // Each bin's box and centroid bounds: the children's summaries are unions of them.
     // Two sets, for even and odd items, merged after: consecutive primitives often fall in
     // one bin, and a single set would chain each update on the one before through memory.
     let mut sets = [[Summary::EMPTY; BINS]; 2];
     let bin_summaries: [Summary; BINS] = if parallel {
-        let summaries;
-        (counts, summaries) = work
+        let per_chunk: Vec<([usize; BINS], [Summary; BINS])> = work
             .items
             .par_chunks(chunk)
             .zip(work.bins.par_chunks_mut(chunk))
@@ -263,24 +265,21 @@ pub(super) fn sah_split(
                 let mut counts = [0usize; BINS];
                 let mut sets = [[Summary::EMPTY; BINS]; 2];
                 binner.bin(items, bins, &mut counts, &mut sets);
-                (
-                    counts,
-                    std::array::from_fn(|b| sets[0][b].union(sets[1][b])),
-                )
+                (counts, merged(&sets))
             })
-            .reduce(
-                || ([0; BINS], [Summary::EMPTY; BINS]),
-                |(ca, sa), (cb, sb)| {
-                    (
-                        std::array::from_fn(|b| ca[b] + cb[b]),
-                        std::array::from_fn(|b| sa[b].union(sb[b])),
-                    )
-                },
-            );
+            .collect();
+        let mut summaries = [Summary::EMPTY; BINS];
+        for (chunk_count, chunk_summaries) in &per_chunk {
+            for b in 0..BINS {
+                counts[b] += chunk_count[b];
+                summaries[b] = summaries[b].union(chunk_summaries[b]);
+            }
+            chunk_counts.push(*chunk_count);
+        }
         summaries
     } else {
         binner.bin(work.items, work.bins, &mut counts, &mut sets);
-        std::array::from_fn(|b| sets[0][b].union(sets[1][b]))
+        merged(&sets)
     };
     let bin_boxes = bin_summaries.map(|s| s.bounds());
     // Cost of splitting after each bin, from prefix and suffix sweeps.
@@ -318,20 +317,11 @@ pub(super) fn sah_split(
     let mid: usize = counts[..=last_left].iter().sum();
     if parallel {
         let (left, right) = work.scratch.split_at_mut(mid);
-        // Each chunk's share of either side, in chunk order: the chunks' counts cut the sides
-        // (at most `4 · threads + 1` chunks, by the chunk size).
-        let shares: Vec<usize> = work
-            .bins
-            .par_chunks(chunk)
-            .map(|bins| {
-                bins.iter()
-                    .filter(|&&b| usize::from(b) <= last_left)
-                    .count()
-            })
-            .collect();
         let (mut lefts, mut rights) = (Vec::new(), Vec::new());
         let (mut l, mut r) = (left, right);
-        for (k, &share) in shares.iter().enumerate() {
+        for (k, chunk_count) in chunk_counts.iter().enumerate() {
+            // The chunk's share of the left side.
+            let share: usize = chunk_count[..=last_left].iter().sum();
             let len = chunk.min(items - k * chunk);
             let (a, rest) = std::mem::take(&mut l).split_at_mut(share);
             let (b, rest_r) = std::mem::take(&mut r).split_at_mut(len - share);
@@ -364,6 +354,12 @@ pub(super) fn sah_split(
         .iter()
         .fold(Summary::EMPTY, |a, &b| a.union(b));
     Some((mid, left, right))
+}
+
+/// The two sets of bin summaries of [`Binner::bin`] merged.
+#[inline(always)]
+fn merged(sets: &[[Summary; BINS]; 2]) -> [Summary; BINS] {
+    std::array::from_fn(|b| sets[0][b].union(sets[1][b]))
 }
 
 /// Where a node's primitives fall among the SAH bins along one axis.
