@@ -174,7 +174,7 @@ fn scattered_copies_render_as_the_scene_without_them() {
 
 /// Spheres handed to the library with a centre or radius that is not a number, or out of f32's
 /// range (no checked scene has one), are left out and never drawn: the image is the scene's
-/// without them. Left in, their NaN boxes would make the tree of a big scene, split over
+/// without them. Left in, their NaN boxes could make the tree of a big scene, split over
 /// threads near its root, depend on how many threads built it.
 #[test]
 fn spheres_that_are_not_numbers_are_left_out() {

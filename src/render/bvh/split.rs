@@ -319,10 +319,10 @@ pub(super) fn sah_split(
         let (left, right) = work.scratch.split_at_mut(mid);
         let (mut lefts, mut rights) = (Vec::new(), Vec::new());
         let (mut l, mut r) = (left, right);
-        for (k, chunk_count) in chunk_counts.iter().enumerate() {
-            // The chunk's share of the left side.
+        for chunk_count in &chunk_counts {
+            // The chunk's share of the left side, and its length.
             let share: usize = chunk_count[..=last_left].iter().sum();
-            let len = chunk.min(items - k * chunk);
+            let len: usize = chunk_count.iter().sum();
             let (a, rest) = std::mem::take(&mut l).split_at_mut(share);
             let (b, rest_r) = std::mem::take(&mut r).split_at_mut(len - share);
             lefts.push(a);
