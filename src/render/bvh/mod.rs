@@ -32,8 +32,19 @@ pub const GROUP: usize = 4;
 /// Most primitives in a leaf: one group. Testing a group costs the same for one primitive as
 /// for four, so smaller sets are never split, and the SAH counts groups, not primitives.
 const MAX_LEAF: usize = GROUP;
-/// SAH bins along the split axis (pbrt-v4 uses 12).
+/// SAH bins along the split axis (pbrt-v4 uses 12) for nodes of fewer than
+/// [`FINE_BINS_FROM`] primitives.
 const BINS: usize = 12;
+/// SAH bins for nodes of at least [`FINE_BINS_FROM`] primitives: the splits near the root,
+/// which every ray's walk passes, are placed more finely. A node's pass over its primitives
+/// costs the same for any number of bins, but the sweep over the bins is paid per node, so the
+/// many small nodes keep [`BINS`].
+const FINE_BINS: usize = 32;
+/// Primitives from which a node is split with [`FINE_BINS`].
+const FINE_BINS_FROM: usize = 256;
+
+// A primitive's bin is kept in a byte.
+const _: () = assert!(BINS <= 256 && FINE_BINS <= 256);
 /// Below this depth the SAH chooses splits; deeper, splits are at the object median, so the
 /// depth is at most `SAH_DEPTH + ⌈log2 n⌉ ≤ 40 + 32 = 72` for any u32 count, which bounds the
 /// traversal stack (`traverse.rs`: a cut's entries plus three per level).

@@ -7,7 +7,7 @@
 use glam::{DVec3, Vec3A, Vec4};
 use rayon::prelude::*;
 
-use super::{Aabb, BINS, GROUP, MAX_LEAF, SimdBounds};
+use super::{Aabb, BINS, FINE_BINS, FINE_BINS_FROM, GROUP, MAX_LEAF, SimdBounds};
 
 /// A primitive as the builder moves it: its box and its index, together, so that every pass
 /// over a node's primitives reads memory in order rather than gathering by index. The corners
@@ -225,8 +225,24 @@ const PARALLEL_CHUNK: usize = 1 << 15;
 
 /// The binned-SAH split of `work.items` along `axis`: partitions them (stably: each side keeps
 /// its order, so the tree is deterministic) and returns the split position, or `None` when a
-/// leaf is cheaper (cost model: traversal 1, each group of primitives 1).
+/// leaf is cheaper (cost model: traversal 1, each group of primitives 1). Large nodes are
+/// binned finer ([`FINE_BINS`]).
 pub(super) fn sah_split(
+    work: &mut Work<'_>,
+    axis: usize,
+    cmin: f32,
+    extent: f32,
+    bounds: Aabb,
+) -> Option<(usize, Summary, Summary)> {
+    if work.items.len() >= FINE_BINS_FROM {
+        sah_split_in::<FINE_BINS>(work, axis, cmin, extent, bounds)
+    } else {
+        sah_split_in::<BINS>(work, axis, cmin, extent, bounds)
+    }
+}
+
+/// [`sah_split`] with `B` bins.
+fn sah_split_in<const B: usize>(
     work: &mut Work<'_>,
     axis: usize,
     cmin: f32,
@@ -236,7 +252,7 @@ pub(super) fn sah_split(
     let binner = Binner {
         axis,
         cmin,
-        scale: BINS as f32 / extent,
+        scale: B as f32 / extent,
     };
     let threads = if work.items.len() >= PARALLEL_SPLIT {
         rayon::current_num_threads()
@@ -250,27 +266,27 @@ pub(super) fn sah_split(
     let chunk = (work.items.len() / (4 * threads)).max(PARALLEL_CHUNK);
     // In parallel, each chunk's counts, in chunk order: they cut the sides of the partition
     // below (at most `4 · threads + 1` chunks, by the chunk size).
-    let mut chunk_counts: Vec<[usize; BINS]> = Vec::new();
-    let mut counts = [0usize; BINS];
+    let mut chunk_counts: Vec<[usize; B]> = Vec::new();
+    let mut counts = [0usize; B];
     // Each bin's box and centroid bounds: the children's summaries are unions of them.
     // Two sets, for even and odd items, merged after: consecutive primitives often fall in
     // one bin, and a single set would chain each update on the one before through memory.
-    let mut sets = [[Summary::EMPTY; BINS]; 2];
-    let bin_summaries: [Summary; BINS] = if parallel {
-        let per_chunk: Vec<([usize; BINS], [Summary; BINS])> = work
+    let mut sets = [[Summary::EMPTY; B]; 2];
+    let bin_summaries: [Summary; B] = if parallel {
+        let per_chunk: Vec<([usize; B], [Summary; B])> = work
             .items
             .par_chunks(chunk)
             .zip(work.bins.par_chunks_mut(chunk))
             .map(|(items, bins)| {
-                let mut counts = [0usize; BINS];
-                let mut sets = [[Summary::EMPTY; BINS]; 2];
+                let mut counts = [0usize; B];
+                let mut sets = [[Summary::EMPTY; B]; 2];
                 binner.bin(items, bins, &mut counts, &mut sets);
                 (counts, merged(&sets))
             })
             .collect();
-        let mut summaries = [Summary::EMPTY; BINS];
+        let mut summaries = [Summary::EMPTY; B];
         for (chunk_count, chunk_summaries) in &per_chunk {
-            for b in 0..BINS {
+            for b in 0..B {
                 counts[b] += chunk_count[b];
                 summaries[b] = summaries[b].union(chunk_summaries[b]);
             }
@@ -284,17 +300,17 @@ pub(super) fn sah_split(
     let bin_boxes = bin_summaries.map(|s| s.bounds());
     // Cost of splitting after each bin, from prefix and suffix sweeps.
     let mut best = (f64::INFINITY, 0usize);
-    let mut right_area = [0.0; BINS];
-    let mut right_count = [0usize; BINS];
+    let mut right_area = [0.0; B];
+    let mut right_count = [0usize; B];
     let (mut acc, mut n) = (Aabb::EMPTY, 0);
-    for b in (1..BINS).rev() {
+    for b in (1..B).rev() {
         acc = acc.union(bin_boxes[b]);
         n += counts[b];
         right_area[b] = acc.area();
         right_count[b] = n;
     }
     let (mut acc, mut n) = (Aabb::EMPTY, 0);
-    for b in 0..BINS - 1 {
+    for b in 0..B - 1 {
         acc = acc.union(bin_boxes[b]);
         n += counts[b];
         if n == 0 || right_count[b + 1] == 0 {
@@ -358,7 +374,7 @@ pub(super) fn sah_split(
 
 /// The two sets of bin summaries of [`Binner::bin`] merged.
 #[inline(always)]
-fn merged(sets: &[[Summary; BINS]; 2]) -> [Summary; BINS] {
+fn merged<const B: usize>(sets: &[[Summary; B]; 2]) -> [Summary; B] {
     std::array::from_fn(|b| sets[0][b].union(sets[1][b]))
 }
 
@@ -374,22 +390,22 @@ impl Binner {
     /// Each primitive's bin into `bins`, added to its bin's count and to its bin's summary in
     /// `sets` (even items to the first set, odd ones to the second).
     #[inline(always)]
-    fn bin(
+    fn bin<const B: usize>(
         &self,
         items: &[Prim],
         bins: &mut [u8],
-        counts: &mut [usize; BINS],
-        sets: &mut [[Summary; BINS]; 2],
+        counts: &mut [usize; B],
+        sets: &mut [[Summary; B]; 2],
     ) {
         // The doubled centroid's bin, as in `Summary::add`: the largest centroid, at exactly
-        // BINS, and any rounding past it land in the last bin. Clamped in f32 (NaN to the
+        // B, and any rounding past it land in the last bin. Clamped in f32 (NaN to the
         // first bin, as a saturating `as` would put it), and converted through i32: a
         // float-to-usize conversion is two conversions and a select on x86-64, to-i32 is one.
         let (axis, cmin, scale) = (self.axis, self.cmin, self.scale);
         let bin_of = |p: &Prim| {
             ((p.doubled_centre(axis) - cmin) * scale)
                 .max(0.0)
-                .min((BINS - 1) as f32) as i32 as usize
+                .min((B - 1) as f32) as i32 as usize
         };
         for (p, bin) in items.chunks_exact(2).zip(bins.chunks_exact_mut(2)) {
             let (b0, b1) = (bin_of(&p[0]), bin_of(&p[1]));
@@ -542,6 +558,46 @@ mod tests {
                     (lo, hi)
                 );
             }
+        }
+    }
+
+    /// Nodes from [`FINE_BINS_FROM`] primitives are binned into [`FINE_BINS`], smaller ones
+    /// into [`BINS`]: with centroids spread evenly along the axis, every bin is used, the last
+    /// one's index telling how many there are.
+    #[test]
+    fn large_nodes_are_binned_finer() {
+        for (n, bins) in [(FINE_BINS_FROM - 1, BINS), (FINE_BINS_FROM, FINE_BINS)] {
+            let mut items: Vec<Prim> = (0..n as u32)
+                .map(|id| {
+                    let c = Vec3A::new(id as f32, 0.0, 0.0);
+                    Prim::new(
+                        Aabb {
+                            min: (c - 0.25).into(),
+                            max: (c + 0.25).into(),
+                        },
+                        id,
+                    )
+                })
+                .collect();
+            let bounds = Summary::of(&items).bounds();
+            let mut scratch = items.clone();
+            let mut bin_of = vec![0; n];
+            let mut work = Work {
+                items: &mut items,
+                scratch: &mut scratch,
+                bins: &mut bin_of,
+                offset: 0,
+                depth: 0,
+                home: true,
+            };
+            // Doubled centres, as the builder bins them: 0 to 2(n - 1).
+            let (cmin, extent) = (0.0, 2.0 * (n - 1) as f32);
+            let (mid, _, _) = sah_split(&mut work, 0, cmin, extent, bounds).unwrap();
+            assert!((1..n).contains(&mid));
+            assert_eq!(bin_of.iter().map(|&b| usize::from(b)).max(), Some(bins - 1));
+            let mut used = bin_of.clone();
+            used.dedup();
+            assert_eq!(used.len(), bins, "{n} primitives");
         }
     }
 }
