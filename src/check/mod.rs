@@ -4,7 +4,7 @@
 //!
 //! The parts: [`scope`] (variables, and names that may be materials), [`eval`] (expressions),
 //! [`block`] (properties against [`schema`]), [`materials`] (named, derived and written in
-//! place), [`warnings`] (whole-scene checks), [`error`] (every problem and its wording) and
+//! place), `warnings` (whole-scene checks), [`error`] (every problem and its wording) and
 //! [`report`] (each once, with its loop iteration), and `declarations` (each declaration read
 //! and kept as a checked record). This file walks the items and runs the loops within their
 //! limits.
@@ -226,7 +226,7 @@ impl<'s> Checker<'s> {
     }
 
     /// Tells the checker how long the source is, so that it can size its output well
-    /// ([`Checker::grow_spheres`]).
+    /// (`Checker::grow_spheres`).
     pub fn expect_source_len(&mut self, len: usize) {
         self.source_len = len;
     }

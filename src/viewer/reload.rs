@@ -21,7 +21,7 @@ pub struct Problem {
     pub column: usize,
     /// Whether it is an error (otherwise a warning).
     pub is_error: bool,
-    /// "name:line:column: error[code]: message", and the help after a newline if any.
+    /// `name:line:column: error[code]: message`, and the help after a newline if any.
     pub text: String,
 }
 

@@ -15,7 +15,7 @@ pub const MAX_ENTRIES: usize = 16;
 /// boxes), and the cut is what it has reached.
 const MAX_VISITS: usize = 48;
 
-/// The entries of a cut, four to a node. A lane holds a subtree's root like a [`WideNode`]'s
+/// The entries of a cut, four to a node. A lane holds a subtree's root like a `WideNode`'s
 /// child: a node's index where `count` is 0, else a leaf. Entries are stored last visited
 /// first, so that the walk, which pushes a node's lanes in order and pops the last, visits them
 /// in the tree walk's depth-first order.
@@ -75,12 +75,12 @@ struct Entry {
 }
 
 impl Bvh {
-    /// The cut of the tree by the shaft: see [`Bvh::cut_where`].
+    /// The cut of the tree by the shaft: see `Bvh::cut_where`.
     pub fn gather(&self, shaft: &Shaft, cut: &mut Cut) -> bool {
         self.cut_where(|node| shaft.overlaps(node), cut)
     }
 
-    /// The cut of the tree by the frustum: see [`Bvh::cut_where`].
+    /// The cut of the tree by the frustum: see `Bvh::cut_where`.
     pub fn gather_frustum(&self, frustum: &Frustum, cut: &mut Cut) -> bool {
         self.cut_where(|node| frustum.overlaps(node), cut)
     }

@@ -67,7 +67,7 @@ struct Pending {
     enter: f32,
 }
 
-/// The traversal's stack, kept by the caller so that its [`STACK`] entries are not zeroed again
+/// The traversal's stack, kept by the caller so that its `STACK` entries are not zeroed again
 /// for every ray.
 #[derive(Clone, Debug)]
 pub struct TraversalStack([Pending; STACK]);
