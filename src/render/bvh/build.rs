@@ -56,14 +56,7 @@ impl Bvh {
             } else {
                 Summary::of(&prims)
             };
-            let mut work = Work {
-                items: &mut prims,
-                scratch: &mut scratch,
-                bins: &mut bins,
-                offset: 0,
-                depth: 0,
-                home: true,
-            };
+            let mut work = Work::root(&mut prims, &mut scratch, &mut bins);
             copies = binary.build_node(&key, &mut work, summary)?;
             drop(scratch);
             let ids = map_buffer(&prims, |_, p| p.id())?;

@@ -79,7 +79,20 @@ pub(super) struct Work<'a> {
     pub(super) home: bool,
 }
 
-impl Work<'_> {
+impl<'a> Work<'a> {
+    /// The root's work: all of `items`, in the primitives' own buffer, with `scratch` and
+    /// `bins` of the same length.
+    pub(super) fn root(items: &'a mut [Prim], scratch: &'a mut [Prim], bins: &'a mut [u8]) -> Self {
+        Work {
+            items,
+            scratch,
+            bins,
+            offset: 0,
+            depth: 0,
+            home: true,
+        }
+    }
+
     /// The first `mid` primitives and the rest, each with its share of the buffers.
     pub(super) fn split(&mut self, mid: usize) -> (Work<'_>, Work<'_>) {
         let (li, ri) = self.items.split_at_mut(mid);
@@ -512,14 +525,7 @@ mod tests {
                 .collect();
             let mut scratch = items.clone();
             let mut bins = vec![0; n];
-            let mut work = Work {
-                items: &mut items,
-                scratch: &mut scratch,
-                bins: &mut bins,
-                offset: 0,
-                depth: 0,
-                home: true,
-            };
+            let mut work = Work::root(&mut items, &mut scratch, &mut bins);
             let (mid, left, right) = small_split(&mut work, axis);
             let sorted = work.items.to_vec();
             // The doubled centroid in f32, as the builder takes it (`Summary`).
@@ -582,14 +588,7 @@ mod tests {
             let bounds = Summary::of(&items).bounds();
             let mut scratch = items.clone();
             let mut bin_of = vec![0; n];
-            let mut work = Work {
-                items: &mut items,
-                scratch: &mut scratch,
-                bins: &mut bin_of,
-                offset: 0,
-                depth: 0,
-                home: true,
-            };
+            let mut work = Work::root(&mut items, &mut scratch, &mut bin_of);
             // Doubled centres, as the builder bins them: 0 to 2(n - 1).
             let (cmin, extent) = (0.0, 2.0 * (n - 1) as f32);
             let (mid, _, _) = sah_split(&mut work, 0, cmin, extent, bounds).unwrap();
