@@ -1,21 +1,21 @@
 //! Building the hierarchy: top-down SAH splits (`split.rs`; object-median splits below
 //! [`SAH_DEPTH`] and where centroids coincide) into a binary tree flattened depth-first, leaves
-//! moved onto group boundaries, then collapsed into the 4-wide tree. Every buffer is reserved
-//! fallibly.
+//! moved onto group boundaries, then collapsed into the 4-wide tree (`collapse.rs`). Every buffer
+//! is reserved fallibly.
 
 use rayon::prelude::*;
 
 use super::split::{Prim, SMALL_SPLIT, Summary, Work, sah_split, small_split};
-use super::{Aabb, Bvh, GROUP, HOLE, MAX_LEAF, SAH_DEPTH, WIDTH, WideNode};
+use super::{Aabb, Bvh, MAX_LEAF, SAH_DEPTH};
 use crate::render::film::{OutOfMemory, try_buffer};
 
 /// A node of the binary tree the builder makes: a leaf holds `count > 0` primitives from
 /// `first`; an interior node's first child is the next node and its second child is `first`.
 #[derive(Clone, Copy, Debug)]
-struct BinaryNode {
-    bounds: Aabb,
-    first: u32,
-    count: u32,
+pub(super) struct BinaryNode {
+    pub(super) bounds: Aabb,
+    pub(super) first: u32,
+    pub(super) count: u32,
 }
 
 impl Bvh {
@@ -61,10 +61,7 @@ impl Bvh {
             drop(scratch);
             let ids = map_buffer(&prims, |_, p| p.id())?;
             drop(prims);
-            // No more wide nodes than binary ones.
-            nodes = try_buffer(binary.0.len(), |_| {})?;
-            order = try_buffer(n + n / 2 + GROUP, |_| {})?;
-            binary.collapse(0, &ids, &mut nodes, &mut order)?;
+            (nodes, order) = binary.collapse(&ids)?;
         }
         let single_leaf = if boxes.len() <= MAX_LEAF {
             boxes.len() as u32
@@ -114,7 +111,7 @@ fn parallel_depth() -> u32 {
 }
 
 /// The binary tree the builder makes, flattened depth-first.
-struct BinaryTree(Vec<BinaryNode>);
+pub(super) struct BinaryTree(pub(super) Vec<BinaryNode>);
 
 impl BinaryTree {
     /// Builds the node for `work.items` and its subtree, appended depth-first; returns how
@@ -227,79 +224,6 @@ impl BinaryTree {
         node.first = second as u32;
         node.count = 0;
         Ok(copies)
-    }
-
-    /// The children of binary node `b`, as an interior node's two children.
-    fn children(&self, b: usize) -> [usize; 2] {
-        [b + 1, self.0[b].first as usize]
-    }
-
-    /// Appends the wide node for the binary subtree at `b` (and its descendants) to `wide`,
-    /// returning its index. Its children are found by opening the interior node with the
-    /// largest box among the current ones until there are four (Dammertz et al. 2008, §3).
-    ///
-    /// Each leaf's primitives (`ids` from its `first`) are appended to `order` as it is met,
-    /// starting at a multiple of [`GROUP`] so that they are one SIMD group, with [`HOLE`] in
-    /// the padding. Leaves are met in the binary tree's depth-first order, so the order of
-    /// primitives is kept.
-    fn collapse(
-        &self,
-        b: usize,
-        ids: &[u32],
-        wide: &mut Vec<WideNode>,
-        order: &mut Vec<u32>,
-    ) -> Result<u32, OutOfMemory> {
-        let index = wide.len();
-        wide.push(WideNode::EMPTY);
-        // At most four children, in order: an array, not a vector allocated per node.
-        let mut kids = [0usize; WIDTH];
-        let mut len = if self.0[b].count > 0 {
-            kids[0] = b;
-            1
-        } else {
-            kids[..2].copy_from_slice(&self.children(b));
-            2
-        };
-        while len < WIDTH {
-            let mut open: Option<(usize, f64)> = None;
-            for (pos, &k) in kids[..len].iter().enumerate() {
-                let area = self.0[k].bounds.area();
-                if self.0[k].count == 0 && open.is_none_or(|(_, best)| area > best) {
-                    open = Some((pos, area));
-                }
-            }
-            let Some((pos, _)) = open else {
-                break;
-            };
-            let [a, c] = self.children(kids[pos]);
-            kids.copy_within(pos + 1..len, pos + 2);
-            (kids[pos], kids[pos + 1]) = (a, c);
-            len += 1;
-        }
-        let mut node = WideNode::EMPTY;
-        for (lane, &k) in kids[..len].iter().enumerate() {
-            let child = self.0[k];
-            for axis in 0..3 {
-                node.min[axis][lane] = child.bounds.min[axis];
-                node.max[axis][lane] = child.bounds.max[axis];
-            }
-            node.valid |= 1 << lane;
-            if child.count > 0 {
-                let (first, count) = (child.first as usize, child.count as usize);
-                node.first[lane] = order.len() as u32;
-                // Leaves hold at most MAX_LEAF primitives (checked beside `WideNode`).
-                node.count[lane] = count as u8;
-                order.try_reserve(count + GROUP).map_err(|_| OutOfMemory {
-                    bytes: 4 * (order.len() as u64 + GROUP as u64),
-                })?;
-                order.extend_from_slice(&ids[first..first + count]);
-                order.resize(order.len().next_multiple_of(GROUP), HOLE);
-            } else {
-                node.first[lane] = self.collapse(k, ids, wide, order)?;
-            }
-        }
-        wide[index] = node;
-        Ok(index as u32)
     }
 }
 

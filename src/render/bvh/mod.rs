@@ -12,6 +12,7 @@
 //! lengths, so the tree of a scene scaled by 2^k is the same tree.
 
 mod build;
+mod collapse;
 mod cut;
 mod frustum;
 mod refit;
