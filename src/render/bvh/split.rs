@@ -195,16 +195,19 @@ pub(super) fn small_split(work: &mut Work<'_>, axis: usize) -> (usize, Summary, 
     let n = work.items.len();
     debug_assert!(n > 1 && n <= SMALL_SPLIT);
     // Each centroid as an integer of the same order (`f32::total_cmp`'s mapping, then the sign
-    // bit flipped), above its position: one integer sort, of keys that are all distinct.
+    // bit flipped), above its position: keys that are all distinct, so their ranks order them.
     let mut keys = [u64::MAX; SMALL_SPLIT];
     for (i, (key, p)) in keys.iter_mut().zip(work.items.iter()).enumerate() {
         let bits = p.doubled_centre(axis).to_bits() as i32;
         let ordered = (bits ^ (((bits >> 31) as u32) >> 1) as i32) as u32 ^ (1 << 31);
         *key = (u64::from(ordered) << 32) | i as u64;
     }
-    keys[..n].sort_unstable();
-    for (to, key) in work.scratch.iter_mut().zip(&keys) {
-        *to = work.items[*key as u32 as usize];
+    // Each item's rank, the keys below its own counted: with the keys distinct, the sorted
+    // order. Without a branch, where an insertion sort's branches on random keys are a coin
+    // toss to the predictor, each miss costing more than the compares that replace it.
+    for (i, key) in keys[..n].iter().enumerate() {
+        let rank: usize = keys[..n].iter().map(|k| usize::from(k < key)).sum();
+        work.scratch[rank] = work.items[i];
     }
     std::mem::swap(&mut work.items, &mut work.scratch);
     work.home = !work.home;
