@@ -230,6 +230,7 @@ impl BinaryTree {
                 return self.place(k, parts, wide, out);
             }
             let base = wide.len() as u32;
+            // One part a task, met here in the order `find_tasks` listed them.
             let part = parts.next().unwrap_or_default();
             wide.extend(part.into_iter().map(|mut node| {
                 for lane in 0..WIDTH {
