@@ -57,13 +57,13 @@ impl BinaryTree {
         };
         // No more wide nodes than binary ones.
         let mut wide = try_buffer(self.0.len(), |_| {})?;
-        let mut out = Out {
+        let whole = |order| Out {
             ids,
-            order: &mut order,
+            order,
             first_leaf: 0,
         };
         if rayon::current_num_threads() == 1 || root.nodes() <= TASK_NODES {
-            self.collapse_into(root, &mut wide, &mut out);
+            self.collapse_into(root, &mut wide, &mut whole(&mut order), &mut None);
             return Ok((wide, order));
         }
         let mut tasks = Vec::new();
@@ -94,16 +94,17 @@ impl BinaryTree {
                     order: share,
                     first_leaf: t.leaves_before,
                 };
-                self.collapse_into(t, &mut part, &mut out);
+                self.collapse_into(t, &mut part, &mut out, &mut None);
                 Ok(part)
             })
             .collect::<Result<Vec<Vec<WideNode>>, OutOfMemory>>()?;
-        let mut out = Out {
-            ids,
-            order: &mut order,
-            first_leaf: 0,
-        };
-        self.place(root, &mut parts.into_iter(), &mut wide, &mut out);
+        let mut parts = parts.into_iter();
+        self.collapse_into(
+            root,
+            &mut wide,
+            &mut whole(&mut order),
+            &mut Some(&mut parts),
+        );
         Ok((wide, order))
     }
 
@@ -181,12 +182,36 @@ impl BinaryTree {
 
     /// Appends the wide nodes of `tree` to `wide`, depth-first, indices counted from the start
     /// of `wide`; returns the index of its root. `wide` has room for them all (no more than the
-    /// subtree's binary nodes), so no push reallocates.
-    fn collapse_into(&self, tree: Subtree, wide: &mut Vec<WideNode>, out: &mut Out<'_>) -> u32 {
+    /// subtree's binary nodes), so no push reallocates. With `parts`, the tasks' nodes (in the
+    /// order [`BinaryTree::find_tasks`] listed them) are appended where the walk reaches each
+    /// task, their interior children's indices moved by where they now start.
+    fn collapse_into(
+        &self,
+        tree: Subtree,
+        wide: &mut Vec<WideNode>,
+        out: &mut Out<'_>,
+        parts: &mut Option<&mut std::vec::IntoIter<Vec<WideNode>>>,
+    ) -> u32 {
         let index = wide.len();
         wide.push(WideNode::EMPTY);
         let (kids, len) = self.wide_children(tree);
-        let node = self.wide_node(&kids[..len], out, |k, out| self.collapse_into(k, wide, out));
+        let node = self.wide_node(&kids[..len], out, |k, out| match parts {
+            Some(tasks) if Self::is_task(k) => {
+                let base = wide.len() as u32;
+                // One part a task, met here in the order `find_tasks` listed them.
+                let part = tasks.next().unwrap_or_default();
+                wide.extend(part.into_iter().map(|mut node| {
+                    for lane in 0..WIDTH {
+                        if node.valid >> lane & 1 == 1 && node.count[lane] == 0 {
+                            node.first[lane] += base;
+                        }
+                    }
+                    node
+                }));
+                base
+            }
+            _ => self.collapse_into(k, wide, out, parts),
+        });
         wide[index] = node;
         index as u32
     }
@@ -196,8 +221,8 @@ impl BinaryTree {
         tree.nodes() <= TASK_NODES
     }
 
-    /// The tasks below the top part of `tree`, in depth-first order: the walk of
-    /// [`BinaryTree::place`], which meets them in the same order.
+    /// The tasks below the top part of `tree`, in depth-first order: the order in which
+    /// [`BinaryTree::collapse_into`] meets them.
     fn find_tasks(&self, tree: Subtree, tasks: &mut Vec<Subtree>) {
         let (kids, len) = self.wide_children(tree);
         for &k in &kids[..len] {
@@ -210,40 +235,6 @@ impl BinaryTree {
                 self.find_tasks(k, tasks);
             }
         }
-    }
-
-    /// [`BinaryTree::collapse_into`] for the top part of `tree`, each task's nodes, from
-    /// `parts` in order, appended where the walk reaches them, their interior children's
-    /// indices moved by where they now start.
-    fn place(
-        &self,
-        tree: Subtree,
-        parts: &mut impl Iterator<Item = Vec<WideNode>>,
-        wide: &mut Vec<WideNode>,
-        out: &mut Out<'_>,
-    ) -> u32 {
-        let index = wide.len();
-        wide.push(WideNode::EMPTY);
-        let (kids, len) = self.wide_children(tree);
-        let node = self.wide_node(&kids[..len], out, |k, out| {
-            if !Self::is_task(k) {
-                return self.place(k, parts, wide, out);
-            }
-            let base = wide.len() as u32;
-            // One part a task, met here in the order `find_tasks` listed them.
-            let part = parts.next().unwrap_or_default();
-            wide.extend(part.into_iter().map(|mut node| {
-                for lane in 0..WIDTH {
-                    if node.valid >> lane & 1 == 1 && node.count[lane] == 0 {
-                        node.first[lane] += base;
-                    }
-                }
-                node
-            }));
-            base
-        });
-        wide[index] = node;
-        index as u32
     }
 }
 
@@ -265,7 +256,9 @@ mod tests {
                 .build()
                 .unwrap()
                 .install(|| Bvh::build(&boxes(n)).unwrap());
-            assert!(bvh.nodes.len() * 2 > TASK_NODES, "large enough for tasks");
+            // A full binary tree of L leaves has 2L − 1 nodes, one group of the order a leaf.
+            let binary_nodes = 2 * bvh.order.len() / GROUP - 1;
+            assert!(binary_nodes > TASK_NODES, "large enough for tasks");
             let mut reached = vec![0u8; bvh.nodes.len()];
             let mut seen = vec![0u8; n as usize];
             reached[0] = 1;
