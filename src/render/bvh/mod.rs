@@ -127,6 +127,12 @@ impl SimdBounds {
             max: self.hi.into(),
         }
     }
+
+    /// The surface area of [`SimdBounds::aabb`].
+    #[inline(always)]
+    pub(crate) fn area(&self) -> f64 {
+        self.aabb().area()
+    }
 }
 
 /// `f` moved one step toward +∞ (`up`) or −∞ where `when`, else `f`, without a branch: one

@@ -212,17 +212,20 @@ pub(super) fn small_split(work: &mut Work<'_>, axis: usize) -> (usize, Summary, 
     std::mem::swap(&mut work.items, &mut work.scratch);
     work.home = !work.home;
     let items = &*work.items;
+    // The sweeps grow boxes in SIMD registers, as the bins do.
     let mut right_area = [0.0; SMALL_SPLIT];
-    let mut acc = Aabb::EMPTY;
+    let mut acc = SimdBounds::EMPTY;
     for i in (1..n).rev() {
-        acc = acc.union(items[i].bounds());
+        let (lo, hi) = items[i].corners();
+        acc.grow(lo, hi);
         right_area[i] = acc.area();
     }
     // NaN costs never win, and the first position then stands: still a split.
     let mut best = (f64::INFINITY, 1);
-    let mut acc = Aabb::EMPTY;
+    let mut acc = SimdBounds::EMPTY;
     for i in 1..n {
-        acc = acc.union(items[i - 1].bounds());
+        let (lo, hi) = items[i - 1].corners();
+        acc.grow(lo, hi);
         let cost = acc.area() * groups(i) + right_area[i] * groups(n - i);
         if cost < best.0 {
             best = (cost, i);
