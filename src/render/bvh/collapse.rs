@@ -39,6 +39,11 @@ impl Subtree {
     fn nodes(&self) -> usize {
         self.end - self.root
     }
+
+    /// A full binary tree of `2L − 1` nodes has `L` leaves.
+    fn leaves(&self) -> usize {
+        self.nodes().div_ceil(2)
+    }
 }
 
 impl BinaryTree {
@@ -47,14 +52,13 @@ impl BinaryTree {
     /// of the order (padded with [`HOLE`]; a leaf holds at most a group), leaves in
     /// depth-first order.
     pub(super) fn collapse(&self, ids: &[u32]) -> Result<(Vec<WideNode>, Vec<u32>), OutOfMemory> {
-        // A full binary tree of 2L − 1 nodes has L leaves.
-        let leaves = self.0.len().div_ceil(2);
-        let mut order = try_buffer(leaves * GROUP, |v| v.resize(leaves * GROUP, HOLE))?;
         let root = Subtree {
             root: 0,
             end: self.0.len(),
             leaves_before: 0,
         };
+        let groups = root.leaves() * GROUP;
+        let mut order = try_buffer(groups, |v| v.resize(groups, HOLE))?;
         // No more wide nodes than binary ones.
         let mut wide = try_buffer(self.0.len(), |_| {})?;
         let whole = |order| Out {
@@ -76,7 +80,7 @@ impl BinaryTree {
         for t in &tasks {
             let (from, to) = (
                 t.leaves_before * GROUP,
-                (t.leaves_before + t.nodes().div_ceil(2)) * GROUP,
+                (t.leaves_before + t.leaves()) * GROUP,
             );
             let (_, tail) = std::mem::take(&mut rest).split_at_mut(from - at);
             let (share, tail) = tail.split_at_mut(to - from);
@@ -138,46 +142,17 @@ impl BinaryTree {
     /// An interior node's two children as subtrees: the first is the next node, and its
     /// subtree, of `2L − 1` nodes for `L` leaves, ends where the second begins.
     fn halves(&self, tree: Subtree) -> [Subtree; 2] {
-        let second = self.0[tree.root].first as usize;
-        [
-            Subtree {
-                root: tree.root + 1,
-                end: second,
-                leaves_before: tree.leaves_before,
-            },
-            Subtree {
-                root: second,
-                end: tree.end,
-                leaves_before: tree.leaves_before + (second - tree.root) / 2,
-            },
-        ]
-    }
-
-    /// The wide node for `tree` with its children's boxes and lanes, each leaf's group
-    /// written to `out`; `inner(k, out)` gives the index of an interior child's wide node.
-    fn wide_node(
-        &self,
-        kids: &[Subtree],
-        out: &mut Out<'_>,
-        mut inner: impl FnMut(Subtree, &mut Out<'_>) -> u32,
-    ) -> WideNode {
-        let mut node = WideNode::EMPTY;
-        for (lane, &k) in kids.iter().enumerate() {
-            let child = self.0[k.root];
-            node.set(lane, child.bounds);
-            node.valid |= 1 << lane;
-            if child.count > 0 {
-                let (first, count) = (child.first as usize, child.count as usize);
-                let at = (k.leaves_before - out.first_leaf) * GROUP;
-                out.order[at..at + count].copy_from_slice(&out.ids[first..first + count]);
-                node.first[lane] = (k.leaves_before * GROUP) as u32;
-                // Leaves hold at most MAX_LEAF primitives (checked beside `WideNode`).
-                node.count[lane] = count as u8;
-            } else {
-                node.first[lane] = inner(k, out);
-            }
-        }
-        node
+        let first = Subtree {
+            root: tree.root + 1,
+            end: self.0[tree.root].first as usize,
+            leaves_before: tree.leaves_before,
+        };
+        let second = Subtree {
+            root: first.end,
+            end: tree.end,
+            leaves_before: first.leaves_before + first.leaves(),
+        };
+        [first, second]
     }
 
     /// Appends the wide nodes of `tree` to `wide`, depth-first, indices counted from the start
@@ -195,23 +170,38 @@ impl BinaryTree {
         let index = wide.len();
         wide.push(WideNode::EMPTY);
         let (kids, len) = self.wide_children(tree);
-        let node = self.wide_node(&kids[..len], out, |k, out| match parts {
-            Some(tasks) if Self::is_task(k) => {
-                let base = wide.len() as u32;
-                // One part a task, met here in the order `find_tasks` listed them.
-                let part = tasks.next().unwrap_or_default();
-                wide.extend(part.into_iter().map(|mut node| {
-                    for lane in 0..WIDTH {
-                        if node.valid >> lane & 1 == 1 && node.count[lane] == 0 {
-                            node.first[lane] += base;
-                        }
+        let mut node = WideNode::EMPTY;
+        for (lane, &k) in kids[..len].iter().enumerate() {
+            let child = self.0[k.root];
+            node.set(lane, child.bounds);
+            node.valid |= 1 << lane;
+            node.first[lane] = if child.count > 0 {
+                let (first, count) = (child.first as usize, child.count as usize);
+                let at = (k.leaves_before - out.first_leaf) * GROUP;
+                out.order[at..at + count].copy_from_slice(&out.ids[first..first + count]);
+                // Leaves hold at most MAX_LEAF primitives (checked beside `WideNode`).
+                node.count[lane] = count as u8;
+                (k.leaves_before * GROUP) as u32
+            } else {
+                match parts {
+                    Some(tasks) if Self::is_task(k) => {
+                        let base = wide.len() as u32;
+                        // One part a task, met here in the order `find_tasks` listed them.
+                        let part = tasks.next().unwrap_or_default();
+                        wide.extend(part.into_iter().map(|mut node| {
+                            for lane in 0..WIDTH {
+                                if node.valid >> lane & 1 == 1 && node.count[lane] == 0 {
+                                    node.first[lane] += base;
+                                }
+                            }
+                            node
+                        }));
+                        base
                     }
-                    node
-                }));
-                base
-            }
-            _ => self.collapse_into(k, wide, out, parts),
-        });
+                    _ => self.collapse_into(k, wide, out, parts),
+                }
+            };
+        }
         wide[index] = node;
         index as u32
     }
